@@ -1,0 +1,170 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+Application
+    diffusionAggregate
+
+Group
+    grpPostProcessingUtilities
+
+Description
+    Diffusion-based aggregation of a particle cloud onto the mesh
+    (Sun & Xiao 2015): PCM seeding, then implicit diffusion to the pseudo-time
+    tau with D*tau = b^2/4.  Writes alpha.<cloud>, U.<cloud>, F.<cloud> in
+    each selected time that holds the cloud <time>/lagrangian/<cloud>/{x,d,U,f},
+    and a JSON summary in postProcessing/diffusionAggregate/<time>/.
+
+    Serial or parallel (decomposePar, then -parallel): every rank reads the
+    cloud from the undecomposed case and keeps the particles it owns.
+
+Usage
+    \b diffusionAggregate [OPTION]
+
+    Options:
+      - \par -dict \<file\>
+        Alternative dictionary (default system/diffusionAggregateDict)
+
+      - \par -time \<ranges\>, -latestTime, -noZero
+        Select times (default: every time that holds the cloud)
+
+\*---------------------------------------------------------------------------*/
+
+#include "fvCFD.H"
+#include "timeSelector.H"
+#include "particleCloud.H"
+#include "coarseGraining.H"
+#include "runSummary.H"
+#include "clockTime.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+int main(int argc, char *argv[])
+{
+    argList::addNote
+    (
+        "Diffusion-based aggregation of a particle cloud onto the mesh:"
+        " solid volume fraction, solid velocity and particle force fields"
+    );
+
+    timeSelector::addOptions(true, false);
+    argList::addOption
+    (
+        "dict",
+        "file",
+        "Alternative diffusionAggregateDict (default: system/)"
+    );
+
+    #include "setRootCase.H"
+    #include "createTime.H"
+
+    instantList timeDirs = timeSelector::select0(runTime, args);
+
+    #include "createMesh.H"
+
+    const word dictName(args.getOrDefault<word>("dict", "diffusionAggregateDict"));
+
+    #include "createFields.H"
+
+    label nProcessed = 0;
+
+    forAll(timeDirs, timei)
+    {
+        runTime.setTime(timeDirs[timei], timei);
+
+        if (!particleCloud::found(runTime, aggregator.cloudName()))
+        {
+            continue;
+        }
+
+        Info<< "Time = " << runTime.timeName() << nl << endl;
+
+        mesh.readUpdate();
+
+        clockTime clock;
+        runSummary summary;
+        summary.add("time", runTime.timeName());
+        summary.add("cloud", aggregator.cloudName());
+        summary.add("nProcs", Pstream::nProcs());
+        summary.add("nCells", returnReduce(mesh.nCells(), sumOp<label>()));
+        summary.add("seeding", aggregateDict.getOrDefault<word>("seeding", "centroid"));
+        summary.add("smoothing", aggregateDict.getOrDefault<word>("smoothing", "implicitEuler"));
+        summary.add("nSteps", aggregator.smoothing().nSteps());
+
+        const particleCloud cloud
+        (
+            mesh,
+            aggregator.cloudName(),
+            true,
+            true,
+            aggregator.dropOutside()
+        );
+
+        dictionary particles;
+        particles.add("total", cloud.nTotal());
+        particles.add("located", returnReduce(cloud.size(), sumOp<label>()));
+        particles.add("dropped", cloud.nDropped());
+        particles.add("droppedVolume", cloud.droppedVolume());
+        summary.add("particles", particles);
+
+        dictionary& timing = summary.subDictOrAdd("timing");
+        timing.add("readLocate", clock.timeIncrement());
+
+        Info<< "    particles: " << cloud.nTotal() << " read, "
+            << returnReduce(cloud.size(), sumOp<label>()) << " located, "
+            << cloud.nDropped() << " dropped" << endl;
+
+        aggregator.aggregate(cloud, summary);
+
+        aggregator.write();
+        summary.subDict("timing").add("write", clock.timeIncrement());
+        summary.subDict("timing").add("total", clock.elapsedTime());
+
+        const dictionary& fields = summary.subDict("fields");
+        for (const entry& e : fields)
+        {
+            if (e.isDict() && e.dict().found("relativeError"))
+            {
+                Info<< "    " << e.keyword() << ": conservation error "
+                    << e.dict().get<scalar>("relativeError") << endl;
+            }
+        }
+
+        const fileName summaryFile
+        (
+            runTime.globalPath()/"postProcessing"/"diffusionAggregate"
+           /runTime.timeName()/"summary.json"
+        );
+        if (!summary.writeJSON(summaryFile))
+        {
+            FatalErrorInFunction
+                << "Could not write " << summaryFile << exit(FatalError);
+        }
+        Info<< "    summary: " << summaryFile << nl << endl;
+
+        ++nProcessed;
+    }
+
+    if (!nProcessed)
+    {
+        FatalErrorInFunction
+            << "No cloud " << aggregator.cloudName() << " (file x) found in "
+            << runTime.globalPath()/"<time>"/"lagrangian"/aggregator.cloudName()
+            << " for the selected times " << timeDirs << exit(FatalError);
+    }
+
+    runTime.printExecutionTime(Info);
+
+    Info<< "End\n" << endl;
+
+    return 0;
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,99 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM.
+
+    diffagg is free software: you can redistribute it and/or modify it
+    under the terms of the GNU General Public License as published by
+    the Free Software Foundation, either version 3 of the License, or
+    (at your option) any later version.
+
+Class
+    Foam::cellLocator
+
+Description
+    Finds the owner cell of points with the mesh's octree (polyMesh::cellTree,
+    tet decomposition), with a deterministic tie-break that does not depend
+    on the decomposition: a point on a face, edge or vertex (including
+    processor faces and walls) is owned by exactly one cell on exactly one
+    processor.
+
+    Rule: the point is located after a tiny nudge h*t along a fixed,
+    generic direction t (h = 1e-9 of the global bounding-box diagonal).
+    Points the nudge pushes out of the domain (on a wall, edge or corner)
+    are retried with the other seven sign patterns of t, then unnudged.
+    After each pass, the lowest processor that found a point owns it
+    (a reduction over the points still unlocated).  Every rank must call
+    locate() with the same points.
+
+SourceFiles
+    cellLocator.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef cellLocator_H
+#define cellLocator_H
+
+#include "polyMesh.H"
+#include "boundBox.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+/*---------------------------------------------------------------------------*\
+                         Class cellLocator Declaration
+\*---------------------------------------------------------------------------*/
+
+class cellLocator
+{
+    // Private Data
+
+        //- The mesh
+        const polyMesh& mesh_;
+
+        //- Nudge length
+        scalar h_;
+
+        //- Local mesh bounds, grown by a few nudges
+        boundBox localBb_;
+
+
+public:
+
+    // Constructors
+
+        //- Construct for a mesh
+        explicit cellLocator(const polyMesh& mesh);
+
+        //- No copy construct
+        cellLocator(const cellLocator&) = delete;
+
+        //- No copy assignment
+        void operator=(const cellLocator&) = delete;
+
+
+    // Member Functions
+
+        //- Locate points (the same list on every rank).
+        //  Returns the local cell of each point this rank owns, -1 for the
+        //  others; located[i] is true on every rank when some rank owns i.
+        labelList locate(const UList<point>& points, boolList& located) const;
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //

@@ -1,0 +1,577 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "coarseGraining.H"
+#include "particleCloud.H"
+#include "zeroGradientFvPatchFields.H"
+#include "surfaceInterpolate.H"
+#include "linear.H"
+#include "OSspecific.H"
+#include "mathematicalConstants.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+    defineTypeNameAndDebug(coarseGraining, 0);
+}
+
+
+// * * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+static List<scalar> toList(const vector& v)
+{
+    return List<scalar>({v.x(), v.y(), v.z()});
+}
+
+template<class GeoField>
+static void writeAtomic(const GeoField& fld)
+{
+    const word tmpLocal("diffusionAggregate.tmp");
+
+    GeoField tmpFld
+    (
+        IOobject
+        (
+            fld.name(),
+            fld.time().timeName(),
+            tmpLocal,
+            fld.mesh(),
+            IOobject::NO_READ,
+            IOobject::NO_WRITE,
+            false
+        ),
+        fld
+    );
+
+    const fileName tmpFile(tmpFld.objectPath());
+    const fileName finalFile(fld.mesh().time().timePath()/fld.name());
+
+    bool ok = tmpFld.write();
+
+    if (ok)
+    {
+        ok = mv(tmpFile, finalFile);
+    }
+    if (!ok)
+    {
+        rm(tmpFile);
+        rmDir(tmpFile.path());
+        FatalErrorInFunction
+            << "Could not write " << finalFile
+            << " (disk full or read-only?); earlier results are untouched"
+            << exit(FatalError);
+    }
+}
+
+} // End namespace Foam
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+Foam::volScalarField& Foam::coarseGraining::work() const
+{
+    if (!workPtr_.valid())
+    {
+        workPtr_.reset
+        (
+            new volScalarField
+            (
+                IOobject
+                (
+                    "coarseGraining:work",
+                    mesh_.time().timeName(),
+                    mesh_,
+                    IOobject::NO_READ,
+                    IOobject::NO_WRITE,
+                    false
+                ),
+                mesh_,
+                dimensionedScalar(dimless, Zero),
+                zeroGradientFvPatchScalarField::typeName
+            )
+        );
+    }
+    return workPtr_();
+}
+
+
+void Foam::coarseGraining::report
+(
+    dictionary& dict,
+    const scalarField& phi,
+    const scalar particleSum,
+    const scalar scale
+) const
+{
+    const scalarField& V = mesh_.V().field();
+    const scalar integral = gSum(phi*V);
+    const label nCells = returnReduce(phi.size(), sumOp<label>());
+
+    label nNeg = 0;
+    scalar negVolume = 0;
+    forAll(phi, i)
+    {
+        if (phi[i] < 0)
+        {
+            ++nNeg;
+            negVolume -= phi[i]*V[i];
+        }
+    }
+    reduce(nNeg, sumOp<label>());
+    reduce(negVolume, sumOp<scalar>());
+
+    dict.add("integral", integral);
+    dict.add("particleSum", particleSum);
+    dict.add
+    (
+        "relativeError",
+        mag(integral - particleSum)/max(scale, VSMALL)
+    );
+    dict.add("min", nCells ? gMin(phi) : 0.0);
+    dict.add("max", nCells ? gMax(phi) : 0.0);
+
+    dictionary neg;
+    neg.add("cells", nNeg);
+    neg.add("cellFraction", scalar(nNeg)/max(nCells, 1));
+    neg.add("volume", negVolume);
+    dict.add("negative", neg);
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::coarseGraining::coarseGraining
+(
+    const fvMesh& mesh,
+    const dictionary& dict
+)
+:
+    mesh_(mesh),
+    cloudName_(dict.getOrDefault<word>("cloud", "particles")),
+    doAlpha_(false),
+    doU_(false),
+    doF_(false),
+    autoOutputs_(!dict.found("outputs")),
+    dropOutside_(false),
+    bandwidth_(dict.get<scalar>("bandwidth")),
+    relative_(true),
+    useMaxDiameter_(false),
+    perCell_(dict.getOrDefault<bool>("perCellBandwidth", false)),
+    alphaMin_(dict.getOrDefault<scalar>("alphaMin", 1e-12)),
+    packingLimit_(dict.getOrDefault<scalar>("packingLimit", 0.64))
+{
+    // Default: alpha, plus U and F when the cloud has U and f
+    const wordList outputs
+    (
+        dict.getOrDefault<wordList>("outputs", wordList({"alpha", "U", "F"}))
+    );
+    for (const word& o : outputs)
+    {
+        if (o == "alpha") doAlpha_ = true;
+        else if (o == "U") doU_ = true;
+        else if (o == "F") doF_ = true;
+        else
+        {
+            FatalIOErrorInFunction(dict)
+                << "Unknown output '" << o << "' in outputs; valid: (alpha U F)"
+                << exit(FatalIOError);
+        }
+    }
+    if (!doAlpha_ && !doU_ && !doF_)
+    {
+        FatalIOErrorInFunction(dict)
+            << "outputs is empty; give any of (alpha U F)"
+            << exit(FatalIOError);
+    }
+
+    const word outside(dict.getOrDefault<word>("outsideParticles", "error"));
+    if (outside == "drop") dropOutside_ = true;
+    else if (outside != "error")
+    {
+        FatalIOErrorInFunction(dict)
+            << "outsideParticles must be error or drop, got " << outside
+            << exit(FatalIOError);
+    }
+
+    if (!(bandwidth_ > 0) || !std::isfinite(bandwidth_))
+    {
+        FatalIOErrorInFunction(dict)
+            << "bandwidth must be > 0, got " << bandwidth_
+            << exit(FatalIOError);
+    }
+
+    const word mode(dict.getOrDefault<word>("bandwidthMode", "relative"));
+    if (mode == "absolute") relative_ = false;
+    else if (mode != "relative")
+    {
+        FatalIOErrorInFunction(dict)
+            << "bandwidthMode must be relative or absolute, got " << mode
+            << exit(FatalIOError);
+    }
+
+    const word diam(dict.getOrDefault<word>("diameter", "mean"));
+    if (diam == "max") useMaxDiameter_ = true;
+    else if (diam != "mean")
+    {
+        FatalIOErrorInFunction(dict)
+            << "diameter must be mean or max, got " << diam
+            << exit(FatalIOError);
+    }
+
+    if (perCell_ && !relative_)
+    {
+        FatalIOErrorInFunction(dict)
+            << "perCellBandwidth needs bandwidthMode relative"
+            << exit(FatalIOError);
+    }
+
+    if (!(alphaMin_ >= 0))
+    {
+        FatalIOErrorInFunction(dict)
+            << "alphaMin must be >= 0, got " << alphaMin_
+            << exit(FatalIOError);
+    }
+
+    seeding_ = seedingModel::New(dict, mesh);
+    smoothing_ = smoothingModel::New(dict, mesh);
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::tmp<Foam::surfaceScalarField> Foam::coarseGraining::diffusivity
+(
+    const labelUList& cells,
+    const scalarField& d,
+    dictionary& summary
+) const
+{
+    const label nParticles = returnReduce(d.size(), sumOp<label>());
+    const scalar dMean = nParticles ? gSum(d)/nParticles : 0;
+    const scalar dMax = nParticles ? gMax(d) : 0;
+    const scalar dRef = useMaxDiameter_ ? dMax : dMean;
+
+    const scalar b = relative_ ? bandwidth_*dRef : bandwidth_;
+
+    dictionary bw;
+    bw.add("mode", word(relative_ ? "relative" : "absolute"));
+    bw.add("value", bandwidth_);
+    bw.add("dMean", dMean);
+    bw.add("dMax", dMax);
+    bw.add("b", b);
+    bw.add("tau", 1.0);
+    bw.add("D", sqr(b)/4);
+    bw.add("perCell", word(perCell_ ? "true" : "false"));
+
+    volScalarField D
+    (
+        IOobject
+        (
+            "coarseGraining:D",
+            mesh_.time().timeName(),
+            mesh_,
+            IOobject::NO_READ,
+            IOobject::NO_WRITE,
+            false
+        ),
+        mesh_,
+        dimensionedScalar("D", dimViscosity, sqr(b)/4),
+        zeroGradientFvPatchScalarField::typeName
+    );
+
+    if (perCell_)
+    {
+        // Volume-weighted mean diameter of each cell's particles
+        scalarField sumV(mesh_.nCells(), Zero);
+        scalarField sumVd(mesh_.nCells(), Zero);
+        forAll(cells, i)
+        {
+            const scalar v = pow3(d[i]);
+            sumV[cells[i]] += v;
+            sumVd[cells[i]] += v*d[i];
+        }
+        forAll(sumV, celli)
+        {
+            if (sumV[celli] > 0)
+            {
+                D[celli] = sqr(bandwidth_*sumVd[celli]/sumV[celli])/4;
+            }
+        }
+        D.correctBoundaryConditions();
+        bw.add("bMin", 2*sqrt(gMin(D.primitiveField())));
+        bw.add("bMax", 2*sqrt(gMax(D.primitiveField())));
+    }
+
+    summary.add("bandwidth", bw);
+
+    return linearInterpolate(D);
+}
+
+
+Foam::label Foam::coarseGraining::smooth
+(
+    scalarField& psi,
+    const surfaceScalarField& Df
+) const
+{
+    volScalarField& w = work();
+    w.primitiveFieldRef() = psi;
+    w.correctBoundaryConditions();
+    const label nIter = smoothing_->smooth(w, Df, 1.0);
+    psi = w.primitiveField();
+    return nIter;
+}
+
+
+Foam::label Foam::coarseGraining::smooth
+(
+    vectorField& psi,
+    const surfaceScalarField& Df
+) const
+{
+    label nIter = 0;
+    for (direction cmpt = 0; cmpt < vector::nComponents; ++cmpt)
+    {
+        scalarField c(psi.component(cmpt));
+        nIter += smooth(c, Df);
+        psi.replace(cmpt, c);
+    }
+    return nIter;
+}
+
+
+void Foam::coarseGraining::aggregate
+(
+    const labelUList& cells,
+    const vectorField& positions,
+    const scalarField& d,
+    const vectorField& U,
+    const vectorField& f,
+    runSummary& summary
+)
+{
+    clockTime clock;
+
+    alphaPtr_.clear();
+    UPtr_.clear();
+    FPtr_.clear();
+
+    const scalarField Vp((constant::mathematical::pi/6)*pow3(d));
+    const scalar sumVp = gSum(Vp);
+
+    // Seed
+    scalarField alpha(seeding_->seed(cells, positions, Vp));
+    vectorField momentum;
+    vectorField force;
+    if (doU_)
+    {
+        momentum.setSize(mesh_.nCells());
+        const vectorField q(Vp*U);
+        for (direction c = 0; c < vector::nComponents; ++c)
+        {
+            momentum.replace(c, seeding_->seed(cells, positions, q.component(c)));
+        }
+    }
+    if (doF_)
+    {
+        force.setSize(mesh_.nCells());
+        for (direction c = 0; c < vector::nComponents; ++c)
+        {
+            force.replace(c, seeding_->seed(cells, positions, -f.component(c)));
+        }
+    }
+    const scalar seedTime = clock.timeIncrement();
+
+    // Smooth
+    dictionary fields;
+    const label nParticles = returnReduce(d.size(), sumOp<label>());
+    tmp<surfaceScalarField> tDf(diffusivity(cells, d, summary));
+
+    label nIter = 0;
+    if (nParticles)
+    {
+        nIter = smooth(alpha, tDf());
+    }
+    {
+        dictionary a;
+        report(a, alpha, sumVp, sumVp);
+        a.add("iterations", nIter);
+
+        const scalarField& V = mesh_.V().field();
+        scalar aboveVolume = 0;
+        label nAbove = 0;
+        forAll(alpha, i)
+        {
+            if (alpha[i] > packingLimit_)
+            {
+                ++nAbove;
+                aboveVolume += (alpha[i] - packingLimit_)*V[i];
+            }
+        }
+        dictionary above;
+        above.add("limit", packingLimit_);
+        above.add("cells", returnReduce(nAbove, sumOp<label>()));
+        above.add("volume", returnReduce(aboveVolume, sumOp<scalar>()));
+        a.add("abovePackingLimit", above);
+        fields.add(alphaName(), a);
+    }
+
+    const auto makeVol = [&](const word& name, const dimensionSet& dims)
+    {
+        return new volVectorField
+        (
+            IOobject
+            (
+                name,
+                mesh_.time().timeName(),
+                mesh_,
+                IOobject::NO_READ,
+                IOobject::NO_WRITE,
+                false
+            ),
+            mesh_,
+            dimensioned<vector>(dims, Zero),
+            zeroGradientFvPatchVectorField::typeName
+        );
+    };
+
+    if (doU_)
+    {
+        label it = 0;
+        if (nParticles) it = smooth(momentum, tDf());
+
+        dictionary u;
+        const vector pSum(gSum(Vp*U));
+        const scalar scale = gSum(Vp*mag(U));
+        const vector integral(gSum(momentum*mesh_.V().field()));
+        u.add("momentumIntegral", toList(integral));
+        u.add("momentumParticleSum", toList(pSum));
+        u.add("momentumRelativeError", mag(integral - pSum)/max(scale, VSMALL));
+        u.add("iterations", it);
+
+        UPtr_.reset(makeVol(UName(), dimVelocity));
+        vectorField& Uc = UPtr_->primitiveFieldRef();
+        forAll(Uc, i)
+        {
+            Uc[i] = alpha[i] > alphaMin_ ? momentum[i]/alpha[i] : Zero;
+        }
+        UPtr_->correctBoundaryConditions();
+        u.add("min", toList(nParticles ? gMin(Uc) : Zero));
+        u.add("max", toList(nParticles ? gMax(Uc) : Zero));
+        fields.add(UName(), u);
+    }
+
+    if (doF_)
+    {
+        label it = 0;
+        if (nParticles) it = smooth(force, tDf());
+
+        dictionary fd;
+        const vector integral(gSum(force*mesh_.V().field()));
+        const vector fSum(-gSum(f));
+        fd.add("integral", toList(integral));
+        fd.add("particleSum", toList(fSum));
+        fd.add("relativeError", mag(integral - fSum)/max(gSum(mag(f)), VSMALL));
+        fd.add("iterations", it);
+
+        FPtr_.reset(makeVol(FName(), dimForce/dimVolume));
+        FPtr_->primitiveFieldRef() = force;
+        FPtr_->correctBoundaryConditions();
+        fd.add("min", toList(nParticles ? gMin(force) : Zero));
+        fd.add("max", toList(nParticles ? gMax(force) : Zero));
+        fields.add(FName(), fd);
+    }
+
+    if (doAlpha_)
+    {
+        alphaPtr_.reset
+        (
+            new volScalarField
+            (
+                IOobject
+                (
+                    alphaName(),
+                    mesh_.time().timeName(),
+                    mesh_,
+                    IOobject::NO_READ,
+                    IOobject::NO_WRITE,
+                    false
+                ),
+                mesh_,
+                dimensionedScalar(dimless, Zero),
+                zeroGradientFvPatchScalarField::typeName
+            )
+        );
+        alphaPtr_->primitiveFieldRef() = alpha;
+        alphaPtr_->correctBoundaryConditions();
+    }
+
+    summary.add("fields", fields);
+
+    dictionary& timing = summary.subDictOrAdd("timing");
+    timing.add("seed", seedTime);
+    timing.add("smooth", clock.timeIncrement());
+}
+
+
+void Foam::coarseGraining::aggregate
+(
+    const particleCloud& cloud,
+    runSummary& summary
+)
+{
+    if (autoOutputs_)
+    {
+        doU_ = cloud.hasU();
+        doF_ = cloud.hasF();
+    }
+    if (doU_ && !cloud.hasU())
+    {
+        FatalErrorInFunction
+            << "outputs asks for U but the cloud " << cloud.dir()
+            << " has no U file" << exit(FatalError);
+    }
+    if (doF_ && !cloud.hasF())
+    {
+        FatalErrorInFunction
+            << "outputs asks for F but the cloud " << cloud.dir()
+            << " has no f file" << exit(FatalError);
+    }
+
+    const vectorField none;
+    aggregate
+    (
+        cloud.cells(),
+        cloud.positions(),
+        cloud.d(),
+        doU_ ? cloud.U() : none,
+        doF_ ? cloud.f() : none,
+        summary
+    );
+}
+
+
+void Foam::coarseGraining::write() const
+{
+    if (alphaPtr_.valid()) writeAtomic(alphaPtr_());
+    if (UPtr_.valid()) writeAtomic(UPtr_());
+    if (FPtr_.valid()) writeAtomic(FPtr_());
+
+    rmDir(mesh_.time().timePath()/"diffusionAggregate.tmp");
+}
+
+
+// ************************************************************************* //

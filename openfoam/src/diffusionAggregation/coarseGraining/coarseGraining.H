@@ -1,0 +1,235 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+Class
+    Foam::coarseGraining
+
+Description
+    Diffusion-based coarse graining (Sun & Xiao 2015) of a particle cloud:
+    seed (PCM by default), then smooth each field by solving
+    d(phi)/dt = div(D grad(phi)) to the pseudo-time tau = 1 with
+    D = b^2/4 (D*tau = b^2/4, i.e. Gaussian smoothing of variance b^2/2;
+    the method note's Eq. (15), D = 1/(9 d_p^2), is dimensionally inverted
+    and not used).
+
+    Fields (only those requested are computed):
+      - alpha.<cloud>  solid volume fraction eps_s
+      - U.<cloud>      smoothed (eps_s u_p) / smoothed eps_s where
+                       eps_s > alphaMin, zero elsewhere
+      - F.<cloud>      force per unit volume on the fluid, -sum(f_p)/V smoothed
+
+    This is the class a solver links: construct once from the dictionary,
+    then call aggregate() every coupling step with the owned particles.
+
+Usage
+    system/diffusionAggregateDict:
+    \verbatim
+    cloud            particles;     // <time>/lagrangian/<cloud>/
+    outputs          (alpha U F);   // any subset; default: alpha, and U, F
+                                    // when the cloud has U, f
+    outsideParticles error;         // error | drop
+    bandwidth        6;             // b: times d_p (relative), m (absolute)
+    bandwidthMode    relative;      // relative | absolute
+    diameter         mean;          // mean | max: the d_p of relative mode
+    perCellBandwidth false;         // relative: D per cell from local d_p
+    alphaMin         1e-12;         // U.<cloud> defined where eps_s > alphaMin
+    packingLimit     0.64;          // reported: volume of eps_s above it
+    seeding          centroid;
+    smoothing        implicitEuler; // none|implicitEuler|crankNicolson|explicitEuler
+    implicitEulerCoeffs { nSteps 8; }
+    laplacian        "Gauss linear uncorrected";
+    solver           { solver PCG; preconditioner DIC; tolerance 1e-12; relTol 0; }
+    \endverbatim
+
+SourceFiles
+    coarseGraining.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef coarseGraining_H
+#define coarseGraining_H
+
+#include "fvMesh.H"
+#include "volFields.H"
+#include "surfaceFields.H"
+#include "seedingModel.H"
+#include "smoothingModel.H"
+#include "runSummary.H"
+#include "clockTime.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+class particleCloud;
+
+/*---------------------------------------------------------------------------*\
+                       Class coarseGraining Declaration
+\*---------------------------------------------------------------------------*/
+
+class coarseGraining
+{
+    // Private Data
+
+        //- The mesh
+        const fvMesh& mesh_;
+
+        //- Cloud name
+        word cloudName_;
+
+        //- Requested outputs
+        bool doAlpha_;
+        bool doU_;
+        bool doF_;
+
+        //- Outputs not given: U and F follow the cloud's U and f files
+        bool autoOutputs_;
+
+        //- Drop particles outside the mesh (else fatal)
+        bool dropOutside_;
+
+        //- Bandwidth value, and whether it is relative to d_p
+        scalar bandwidth_;
+        bool relative_;
+
+        //- Use the max (not the mean) diameter in relative mode
+        bool useMaxDiameter_;
+
+        //- Per-cell diffusivity from the local diameter
+        bool perCell_;
+
+        //- Threshold of eps_s for U
+        scalar alphaMin_;
+
+        //- Packing limit (reported)
+        scalar packingLimit_;
+
+        //- Models
+        autoPtr<seedingModel> seeding_;
+        autoPtr<smoothingModel> smoothing_;
+
+        //- Results
+        autoPtr<volScalarField> alphaPtr_;
+        autoPtr<volVectorField> UPtr_;
+        autoPtr<volVectorField> FPtr_;
+
+        //- Work field with zero-flux boundaries
+        mutable autoPtr<volScalarField> workPtr_;
+
+
+    // Private Member Functions
+
+        //- The work field
+        volScalarField& work() const;
+
+        //- Statistics of a smoothed scalar density into the summary
+        void report
+        (
+            dictionary& dict,
+            const scalarField& phi,
+            const scalar particleSum,
+            const scalar scale
+        ) const;
+
+
+public:
+
+    //- Runtime type information
+    ClassName("coarseGraining");
+
+
+    // Constructors
+
+        //- Construct from the mesh and the aggregation dictionary;
+        //  validates every key
+        coarseGraining(const fvMesh& mesh, const dictionary& dict);
+
+        //- No copy construct
+        coarseGraining(const coarseGraining&) = delete;
+
+        //- No copy assignment
+        void operator=(const coarseGraining&) = delete;
+
+
+    // Member Functions
+
+        // Access
+
+            const word& cloudName() const { return cloudName_; }
+            bool needU() const { return doU_; }
+            bool needF() const { return doF_; }
+            bool dropOutside() const { return dropOutside_; }
+            const smoothingModel& smoothing() const { return smoothing_(); }
+
+            //- Output field names
+            word alphaName() const { return "alpha." + cloudName_; }
+            word UName() const { return "U." + cloudName_; }
+            word FName() const { return "F." + cloudName_; }
+
+
+        // Smoothing
+
+            //- Face diffusivity D = b^2/4 (tau = 1) for particles with
+            //  diameters d in cells 'cells' (owned particles); sets
+            //  bandwidth entries in the summary
+            tmp<surfaceScalarField> diffusivity
+            (
+                const labelUList& cells,
+                const scalarField& d,
+                dictionary& summary
+            ) const;
+
+            //- Smooth the internal values of a scalar field in place;
+            //  returns the linear-solver iterations
+            label smooth(scalarField& psi, const surfaceScalarField& Df) const;
+
+            //- Smooth each component of a vector field in place
+            label smooth(vectorField& psi, const surfaceScalarField& Df) const;
+
+
+        // Aggregation
+
+            //- Seed and smooth the requested fields from owned particles
+            void aggregate
+            (
+                const labelUList& cells,
+                const vectorField& positions,
+                const scalarField& d,
+                const vectorField& U,
+                const vectorField& f,
+                runSummary& summary
+            );
+
+            //- Aggregate a particle cloud
+            void aggregate(const particleCloud& cloud, runSummary& summary);
+
+            const volScalarField& alpha() const { return alphaPtr_(); }
+            const volVectorField& U() const { return UPtr_(); }
+            const volVectorField& F() const { return FPtr_(); }
+
+
+        // Output
+
+            //- Write the computed fields to the current time: each to a
+            //  temporary folder first, then renamed into place
+            void write() const;
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //

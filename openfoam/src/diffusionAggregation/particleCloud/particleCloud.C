@@ -1,0 +1,295 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "particleCloud.H"
+#include "cellLocator.H"
+#include "IFstream.H"
+#include "IOobject.H"
+#include "IOField.H"
+#include "OSspecific.H"
+#include "mathematicalConstants.H"
+
+// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+static inline bool finiteValue(const scalar s)
+{
+    return std::isfinite(s);
+}
+
+static inline bool finiteValue(const vector& v)
+{
+    return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+template<class Type>
+static Field<Type> subset(const Field<Type>& all, const labelUList& idx)
+{
+    Field<Type> result(idx.size());
+    forAll(idx, i)
+    {
+        result[i] = all[idx[i]];
+    }
+    return result;
+}
+
+} // End namespace Foam
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+template<class Type>
+bool Foam::particleCloud::readField
+(
+    const word& fieldName,
+    const bool mandatory,
+    Field<Type>& values
+) const
+{
+    const fileName file(dir_/fieldName);
+
+    if (!isFile(file))
+    {
+        if (mandatory)
+        {
+            FatalErrorInFunction
+                << "Missing cloud file " << file << nl
+                << "    A cloud needs x (vectorField of positions) and"
+                << " d (scalarField of diameters)"
+                << exit(FatalError);
+        }
+        return false;
+    }
+
+    IFstream is(file);
+
+    IOobject io
+    (
+        fieldName,
+        mesh_.time().timeName(),
+        mesh_,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE,
+        false
+    );
+
+    if (!io.readHeader(is))
+    {
+        FatalIOErrorInFunction(is)
+            << "Cannot read the FoamFile header of " << file
+            << exit(FatalIOError);
+    }
+
+    if (io.headerClassName() != IOField<Type>::typeName)
+    {
+        FatalIOErrorInFunction(is)
+            << "Cloud file " << file << " has class "
+            << io.headerClassName() << ", expected "
+            << IOField<Type>::typeName << exit(FatalIOError);
+    }
+
+    if
+    (
+        is.format() == IOstream::BINARY
+     && (
+            io.scalarByteSize() != sizeof(scalar)
+         || io.labelByteSize() != sizeof(label)
+        )
+    )
+    {
+        FatalIOErrorInFunction(is)
+            << "Binary cloud file " << file << " was written with label="
+            << 8*io.labelByteSize() << " scalar=" << 8*io.scalarByteSize()
+            << " bits; this build uses label=" << 8*sizeof(label)
+            << " scalar=" << 8*sizeof(scalar) << exit(FatalIOError);
+    }
+
+    is >> values;
+
+    if (is.bad() || is.fail())
+    {
+        FatalIOErrorInFunction(is)
+            << "Truncated or malformed list in " << file
+            << exit(FatalIOError);
+    }
+
+    // Nothing but the end of the file may follow
+    token tok(is);
+    if (!tok.isPunctuation() && tok.good())
+    {
+        FatalIOErrorInFunction(is)
+            << "Unexpected content after the list in " << file
+            << exit(FatalIOError);
+    }
+
+    forAll(values, i)
+    {
+        if (!finiteValue(values[i]))
+        {
+            FatalIOErrorInFunction(is)
+                << "Non-finite value " << values[i] << " at index " << i
+                << " in " << file << exit(FatalIOError);
+        }
+    }
+
+    return true;
+}
+
+
+// * * * * * * * * * * * * * * Static Member Functions * * * * * * * * * * * //
+
+Foam::fileName Foam::particleCloud::cloudDir
+(
+    const Time& runTime,
+    const word& cloudName
+)
+{
+    return runTime.globalPath()/runTime.timeName()/"lagrangian"/cloudName;
+}
+
+
+bool Foam::particleCloud::found(const Time& runTime, const word& cloudName)
+{
+    return isFile(cloudDir(runTime, cloudName)/"x");
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::particleCloud::particleCloud
+(
+    const fvMesh& mesh,
+    const word& cloudName,
+    const bool readU,
+    const bool readF,
+    const bool dropOutside
+)
+:
+    mesh_(mesh),
+    name_(cloudName),
+    dir_(cloudDir(mesh.time(), cloudName)),
+    nTotal_(0),
+    nDropped_(0),
+    droppedVolume_(0),
+    hasU_(false),
+    hasF_(false)
+{
+    // Every rank reads the whole cloud from the undecomposed case
+    vectorField x;
+    scalarField d;
+    vectorField U;
+    vectorField f;
+
+    readField(word("x"), true, x);
+    readField(word("d"), true, d);
+    hasU_ = readU && readField(word("U"), false, U);
+    hasF_ = readF && readField(word("f"), false, f);
+
+    nTotal_ = x.size();
+
+    const auto checkSize = [&](const word& nm, const label n)
+    {
+        if (n != nTotal_)
+        {
+            FatalErrorInFunction
+                << "List lengths disagree in cloud " << dir_ << ": x has "
+                << nTotal_ << " entries, " << nm << " has " << n
+                << exit(FatalError);
+        }
+    };
+    checkSize("d", d.size());
+    if (hasU_) checkSize("U", U.size());
+    if (hasF_) checkSize("f", f.size());
+
+    forAll(d, i)
+    {
+        if (!(d[i] > 0))
+        {
+            FatalErrorInFunction
+                << "Diameter d[" << i << "] = " << d[i] << " <= 0 in "
+                << dir_/"d" << exit(FatalError);
+        }
+    }
+
+    // Locate: every particle is owned by exactly one cell on one rank
+    boolList located;
+    const labelList allCells(cellLocator(mesh).locate(x, located));
+
+    DynamicList<label> outside;
+    forAll(located, i)
+    {
+        if (!located[i])
+        {
+            outside.append(i);
+        }
+    }
+
+    if (outside.size())
+    {
+        nDropped_ = outside.size();
+        forAll(outside, i)
+        {
+            droppedVolume_ +=
+                constant::mathematical::pi/6*pow3(d[outside[i]]);
+        }
+
+        if (!dropOutside)
+        {
+            OStringStream first;
+            for (label i = 0; i < min(outside.size(), label(5)); ++i)
+            {
+                first << "    particle " << outside[i] << " at "
+                    << x[outside[i]] << nl;
+            }
+            FatalErrorInFunction
+                << nDropped_ << " of " << nTotal_ << " particles in "
+                << dir_ << " are outside the mesh; the first:" << nl
+                << first.str().c_str()
+                << "Set 'outsideParticles drop;' to drop them with a warning"
+                << exit(FatalError);
+        }
+
+        WarningInFunction
+            << "Dropped " << nDropped_ << " of " << nTotal_
+            << " particles outside the mesh (volume " << droppedVolume_
+            << ") from " << dir_ << endl;
+    }
+
+    DynamicList<label> mine(nTotal_/max(Pstream::nProcs(), 1) + 1);
+    forAll(allCells, i)
+    {
+        if (allCells[i] >= 0)
+        {
+            mine.append(i);
+        }
+    }
+
+    index_.transfer(mine);
+    cells_ = labelList(UIndirectList<label>(allCells, index_));
+    positions_ = subset(x, index_);
+    d_ = subset(d, index_);
+    if (hasU_) U_ = subset(U, index_);
+    if (hasF_) f_ = subset(f, index_);
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::tmp<Foam::scalarField> Foam::particleCloud::volumes() const
+{
+    return (constant::mathematical::pi/6)*pow3(d_);
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,162 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "runSummary.H"
+#include "OFstream.H"
+#include "OSspecific.H"
+#include "Pstream.H"
+#include "primitiveEntry.H"
+#include <cmath>
+
+// * * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+static void writeJSONNumber(Ostream& os, const scalar s)
+{
+    if (std::isfinite(s))
+    {
+        os << s;
+    }
+    else
+    {
+        os << "null";
+    }
+}
+
+static void writeJSONString(Ostream& os, const std::string& s)
+{
+    std::string out("\"");
+    for (const char c : s)
+    {
+        if (c == '"' || c == '\\') out += '\\';
+        out += c;
+    }
+    out += '"';
+    os << out.c_str();
+}
+
+static void writeJSONToken(Ostream& os, const token& tok)
+{
+    if (tok.isNumber())
+    {
+        writeJSONNumber(os, tok.number());
+    }
+    else if (tok.isWord() && (tok.wordToken() == "true" || tok.wordToken() == "false"))
+    {
+        os << tok.wordToken().c_str();
+    }
+    else if (tok.isStringType())
+    {
+        writeJSONString(os, tok.stringToken());
+    }
+    else
+    {
+        OStringStream oss;
+        oss << tok;
+        writeJSONString(os, oss.str());
+    }
+}
+
+} // End namespace Foam
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+void Foam::runSummary::writeJSON
+(
+    Ostream& os,
+    const dictionary& dict,
+    label indent
+)
+{
+    const std::string pad(2*(indent + 1), ' ');
+    os << "{";
+    bool first = true;
+    for (const entry& e : dict)
+    {
+        os << (first ? "\n" : ",\n") << pad.c_str();
+        first = false;
+        writeJSONString(os, e.keyword());
+        os << ": ";
+        if (e.isDict())
+        {
+            writeJSON(os, e.dict(), indent + 1);
+        }
+        else
+        {
+            const ITstream& is = e.stream();
+            // A list: ( a b c ) or N( a b c )
+            label start = -1;
+            forAll(is, i)
+            {
+                if (is[i].isPunctuation() && is[i].pToken() == token::BEGIN_LIST)
+                {
+                    start = i;
+                    break;
+                }
+            }
+            if (start >= 0)
+            {
+                os << "[";
+                bool firstItem = true;
+                for (label i = start + 1; i < is.size(); ++i)
+                {
+                    if (is[i].isPunctuation()) continue;
+                    os << (firstItem ? "" : ", ");
+                    firstItem = false;
+                    writeJSONToken(os, is[i]);
+                }
+                os << "]";
+            }
+            else if (is.size())
+            {
+                writeJSONToken(os, is[0]);
+            }
+            else
+            {
+                os << "null";
+            }
+        }
+    }
+    os << (first ? "" : "\n") << std::string(2*indent, ' ').c_str() << "}";
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+bool Foam::runSummary::writeJSON(const fileName& file) const
+{
+    if (!Pstream::master())
+    {
+        return true;
+    }
+
+    mkDir(file.path());
+    const fileName tmpFile(file + ".tmp");
+    {
+        OFstream os(tmpFile);
+        os.precision(17);
+        writeJSON(os, *this, 0);
+        os << nl;
+        if (!os.good())
+        {
+            rm(tmpFile);
+            return false;
+        }
+    }
+    return mv(tmpFile, file);
+}
+
+
+// ************************************************************************* //

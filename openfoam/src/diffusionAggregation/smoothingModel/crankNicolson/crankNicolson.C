@@ -1,0 +1,95 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "crankNicolson.H"
+#include "fvmSup.H"
+#include "addToRunTimeSelectionTable.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace smoothingModels
+{
+    defineTypeNameAndDebug(crankNicolson, 0);
+    addToRunTimeSelectionTable(smoothingModel, crankNicolson, dictionary);
+}
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::smoothingModels::crankNicolson::crankNicolson
+(
+    const dictionary& dict,
+    const fvMesh& mesh
+)
+:
+    smoothingModel(typeName, dict, mesh),
+    nSteps_(coeffs_.getOrDefault<label>("nSteps", 8))
+
+{
+    if (nSteps_ < 1)
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "nSteps must be >= 1, got " << nSteps_ << exit(FatalIOError);
+    }
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::label Foam::smoothingModels::crankNicolson::nSteps() const
+{
+    return nSteps_;
+}
+
+
+Foam::label Foam::smoothingModels::crankNicolson::smooth
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, nSteps_/tau);
+    const dimensionedScalar half("half", dimless, 0.5);
+
+    label nIter = 0;
+    for (label step = 0; step < nSteps_; ++step)
+    {
+        const volScalarField psi0("psi0", psi);
+        const volScalarField rhsField
+        (
+            "rhs",
+            rDeltaT*psi0 + half*fvcLaplacian(gammaf, psi0)
+        );
+        const scalarField& rhs = rhsField.primitiveField();
+
+        fvScalarMatrix eqn
+        (
+            fvm::Sp(rDeltaT, psi) - half*fvmLaplacian(gammaf, psi)
+         ==
+            rhsField
+        );
+
+        nIter += solveConservative
+        (
+            eqn, psi, gammaf, rhs, rDeltaT.value(), 0.5
+        );
+    }
+
+    return nIter;
+}
+
+
+// ************************************************************************* //

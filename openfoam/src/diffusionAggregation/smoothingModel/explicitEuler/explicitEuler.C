@@ -1,0 +1,113 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "explicitEuler.H"
+#include "addToRunTimeSelectionTable.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace smoothingModels
+{
+    defineTypeNameAndDebug(explicitEuler, 0);
+    addToRunTimeSelectionTable(smoothingModel, explicitEuler, dictionary);
+}
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::smoothingModels::explicitEuler::explicitEuler
+(
+    const dictionary& dict,
+    const fvMesh& mesh
+)
+:
+    smoothingModel(typeName, dict, mesh),
+    nSteps_(coeffs_.getOrDefault<label>("nSteps", 0)),
+    refuse_(false)
+{
+    if (nSteps_ < 0)
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "nSteps must be >= 0 (0: automatic), got " << nSteps_
+            << exit(FatalIOError);
+    }
+
+    const word limit(coeffs_.getOrDefault<word>("stabilityLimit", "subStep"));
+    if (limit == "error")
+    {
+        refuse_ = true;
+    }
+    else if (limit != "subStep")
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "stabilityLimit must be subStep or error, got " << limit
+            << exit(FatalIOError);
+    }
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::label Foam::smoothingModels::explicitEuler::nSteps() const
+{
+    return nSteps_;
+}
+
+
+Foam::label Foam::smoothingModels::explicitEuler::smooth
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    const scalar dtMax = explicitStepLimit(gammaf, psi);
+    const label needed = max(label(1), label(std::ceil(tau/dtMax*(1 - 1e-12))));
+
+    label n = nSteps_;
+    if (n == 0)
+    {
+        n = needed;
+    }
+    else if (n < needed)
+    {
+        if (refuse_)
+        {
+            FatalErrorInFunction
+                << "explicitEuler: nSteps " << n << " gives dt = " << tau/n
+                << " above the stability limit " << dtMax
+                << "; needs nSteps >= " << needed
+                << " (or stabilityLimit subStep)" << exit(FatalError);
+        }
+        WarningInFunction
+            << "explicitEuler: nSteps " << n << " is past the stability"
+            << " limit dt <= " << dtMax << "; sub-stepping with nSteps "
+            << needed << endl;
+        n = needed;
+    }
+
+    const scalar dt = tau/n;
+    for (label step = 0; step < n; ++step)
+    {
+        psi.primitiveFieldRef() +=
+            dt*fvcLaplacian(gammaf, psi)().primitiveField();
+        psi.correctBoundaryConditions();
+    }
+
+    return 0;
+}
+
+
+// ************************************************************************* //

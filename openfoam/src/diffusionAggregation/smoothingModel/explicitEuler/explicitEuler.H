@@ -1,0 +1,105 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+Class
+    Foam::smoothingModels::explicitEuler
+
+Description
+    Explicit (forward) Euler steps.  Positivity and stability need
+    dt <= min(V/sum of face coefficients) (= dx^2/(2 d D) on a uniform grid).
+    nSteps 0 chooses the smallest N that satisfies it.  A requested N past
+    the limit is sub-stepped to the needed N with a warning
+    (stabilityLimit subStep, the default) or refused with the limit and
+    the needed N (stabilityLimit error).
+
+Usage
+    \verbatim
+    smoothing           explicitEuler;
+    explicitEulerCoeffs
+    {
+        nSteps          0;          // 0: automatic
+        stabilityLimit  subStep;    // subStep | error
+    }
+    \endverbatim
+
+SourceFiles
+    explicitEuler.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef smoothingModels_explicitEuler_H
+#define smoothingModels_explicitEuler_H
+
+#include "smoothingModel.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace smoothingModels
+{
+
+/*---------------------------------------------------------------------------*\
+                          Class explicitEuler Declaration
+\*---------------------------------------------------------------------------*/
+
+class explicitEuler
+:
+    public smoothingModel
+{
+    // Private Data
+
+        //- Requested number of steps (0: automatic)
+        label nSteps_;
+
+        //- Refuse (true) or sub-step (false) past the stability limit
+        bool refuse_;
+
+public:
+
+    //- Runtime type information
+    TypeName("explicitEuler");
+
+
+    // Constructors
+
+        //- Construct from dictionary and mesh
+        explicitEuler(const dictionary& dict, const fvMesh& mesh);
+
+
+    //- Destructor
+    virtual ~explicitEuler() = default;
+
+
+    // Member Functions
+
+        //- Number of pseudo-time steps
+        virtual label nSteps() const;
+
+        //- Diffuse psi over tau; returns the linear-solver iterations
+        virtual label smooth
+        (
+            volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            const scalar tau
+        ) const;
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace smoothingModels
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //

@@ -1,0 +1,89 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "implicitEuler.H"
+#include "fvmSup.H"
+#include "addToRunTimeSelectionTable.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace smoothingModels
+{
+    defineTypeNameAndDebug(implicitEuler, 0);
+    addToRunTimeSelectionTable(smoothingModel, implicitEuler, dictionary);
+}
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::smoothingModels::implicitEuler::implicitEuler
+(
+    const dictionary& dict,
+    const fvMesh& mesh
+)
+:
+    smoothingModel(typeName, dict, mesh),
+    nSteps_(coeffs_.getOrDefault<label>("nSteps", 8))
+
+{
+    if (nSteps_ < 1)
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "nSteps must be >= 1, got " << nSteps_ << exit(FatalIOError);
+    }
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::label Foam::smoothingModels::implicitEuler::nSteps() const
+{
+    return nSteps_;
+}
+
+
+Foam::label Foam::smoothingModels::implicitEuler::smooth
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, nSteps_/tau);
+
+    label nIter = 0;
+    for (label step = 0; step < nSteps_; ++step)
+    {
+        const volScalarField psi0("psi0", psi);
+        const scalarField rhs(rDeltaT.value()*psi0.primitiveField());
+
+        fvScalarMatrix eqn
+        (
+            fvm::Sp(rDeltaT, psi) - fvmLaplacian(gammaf, psi)
+         ==
+            rDeltaT*psi0
+        );
+
+        nIter += solveConservative
+        (
+            eqn, psi, gammaf, rhs, rDeltaT.value(), 1.0
+        );
+    }
+
+    return nIter;
+}
+
+
+// ************************************************************************* //

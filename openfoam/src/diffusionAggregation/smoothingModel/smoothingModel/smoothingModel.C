@@ -1,0 +1,176 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "smoothingModel.H"
+#include "laplacianScheme.H"
+#include "IStringStream.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+    defineTypeNameAndDebug(smoothingModel, 0);
+    defineRunTimeSelectionTable(smoothingModel, dictionary);
+}
+
+
+// * * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+static dictionary defaultSolverDict()
+{
+    dictionary d;
+    d.add("solver", "PCG");
+    d.add("preconditioner", "DIC");
+    d.add("tolerance", 1e-12);
+    d.add("relTol", 0.0);
+    d.add("maxIter", 1000);
+    return d;
+}
+
+} // End namespace Foam
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::smoothingModel::smoothingModel
+(
+    const word& type,
+    const dictionary& dict,
+    const fvMesh& mesh
+)
+:
+    mesh_(mesh),
+    coeffs_(dict.subOrEmptyDict(type + "Coeffs")),
+    laplacian_
+    (
+        dict.getOrDefault<string>("laplacian", "Gauss linear uncorrected")
+    ),
+    solverDict_(defaultSolverDict())
+{
+    if (dict.found("solver"))
+    {
+        solverDict_.merge(dict.subDict("solver"));
+    }
+
+    // Fail now, not after the cloud is read, on a bad scheme
+    IStringStream is(laplacian_);
+    const word gauss(is);
+    if (gauss != "Gauss")
+    {
+        FatalIOErrorInFunction(dict)
+            << "laplacian must be 'Gauss <interpolation> <snGrad>', got \""
+            << laplacian_ << "\"" << exit(FatalIOError);
+    }
+}
+
+
+// * * * * * * * * * * * * * Protected Member Functions  * * * * * * * * * * //
+
+Foam::tmp<Foam::fvScalarMatrix> Foam::smoothingModel::fvmLaplacian
+(
+    const surfaceScalarField& gammaf,
+    volScalarField& psi
+) const
+{
+    IStringStream is(laplacian_);
+    tmp<fv::laplacianScheme<scalar, scalar>> scheme
+    (
+        fv::laplacianScheme<scalar, scalar>::New(mesh_, is)
+    );
+    return scheme.ref().fvmLaplacian(gammaf, psi);
+}
+
+
+Foam::tmp<Foam::volScalarField> Foam::smoothingModel::fvcLaplacian
+(
+    const surfaceScalarField& gammaf,
+    const volScalarField& psi
+) const
+{
+    IStringStream is(laplacian_);
+    tmp<fv::laplacianScheme<scalar, scalar>> scheme
+    (
+        fv::laplacianScheme<scalar, scalar>::New(mesh_, is)
+    );
+    return scheme.ref().fvcLaplacian(gammaf, psi);
+}
+
+
+Foam::label Foam::smoothingModel::solveConservative
+(
+    fvScalarMatrix& eqn,
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalarField& rhs,
+    const scalar rDeltaT,
+    const scalar theta
+) const
+{
+    const SolverPerformance<scalar> perf = eqn.solve(solverDict_);
+
+    // Residual of the step per unit volume.  Its volume integral is exactly
+    // rDeltaT*(mass before - mass after), the Laplacians summing to zero:
+    // adding residual/rDeltaT restores the mass to round-off whatever the
+    // solver tolerance.  (fvMatrix::residual() is not used: in v1912 it
+    // counts coupled-patch contributions twice.)
+    const scalarField r
+    (
+        rhs - rDeltaT*psi.primitiveField()
+      + theta*fvcLaplacian(gammaf, psi)().primitiveField()
+    );
+    psi.primitiveFieldRef() += r/rDeltaT;
+    psi.correctBoundaryConditions();
+
+    return perf.nIterations();
+}
+
+
+Foam::scalar Foam::smoothingModel::explicitStepLimit
+(
+    const surfaceScalarField& gammaf,
+    volScalarField& psi
+) const
+{
+    tmp<fvScalarMatrix> tL(fvmLaplacian(gammaf, psi));
+    const fvScalarMatrix& L = tL();
+
+    scalarField coeffSum(mesh_.nCells(), Zero);
+
+    const labelUList& own = mesh_.owner();
+    const labelUList& nei = mesh_.neighbour();
+    const scalarField& upper = L.upper();
+    forAll(own, facei)
+    {
+        coeffSum[own[facei]] += mag(upper[facei]);
+        coeffSum[nei[facei]] += mag(upper[facei]);
+    }
+    forAll(mesh_.boundary(), patchi)
+    {
+        if (psi.boundaryField()[patchi].coupled())
+        {
+            const labelUList& fc = mesh_.boundary()[patchi].faceCells();
+            const scalarField& ic = L.internalCoeffs()[patchi];
+            forAll(fc, i)
+            {
+                coeffSum[fc[i]] += mag(ic[i]);
+            }
+        }
+    }
+
+    return gMin(mesh_.V().field()/max(coeffSum, VSMALL));
+}
+
+
+// ************************************************************************* //

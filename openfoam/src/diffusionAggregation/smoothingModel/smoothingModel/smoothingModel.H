@@ -1,0 +1,210 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+Class
+    Foam::smoothingModel
+
+Description
+    Base class of the smoothing models: integrate the diffusion equation
+    d(psi)/dt = div(gamma grad(psi)) over a pseudo-time tau, with zero flux
+    through walls and open boundaries (cyclic, processor and empty patches
+    are handled by OpenFOAM).  With gamma*tau = b^2/4 the result is the
+    Gaussian smoothing of bandwidth b (variance b^2/2 per direction).
+
+    Every model conserves sum(psi V) to round-off whatever the linear
+    solver tolerance: after each solve the residual r (whose sum is exactly
+    the conservation error) is returned to the cells as r/(V/dt).
+
+Usage
+    In system/diffusionAggregateDict:
+    \verbatim
+    smoothing       implicitEuler;      // none | implicitEuler |
+                                        // crankNicolson | explicitEuler
+    implicitEulerCoeffs { nSteps 8; }
+    laplacian       "Gauss linear uncorrected";
+    solver
+    {
+        solver          PCG;
+        preconditioner  DIC;
+        tolerance       1e-12;
+        relTol          0;
+    }
+    \endverbatim
+
+    Keys:
+    \table
+        Property     | Description                          | Default
+        smoothing    | model name                           | implicitEuler
+        laplacian    | Laplacian scheme (Gauss interp snGrad) | Gauss linear uncorrected
+        solver       | linear-solver dictionary (fvSolution syntax) | PCG/DIC 1e-12
+    \endtable
+
+SourceFiles
+    smoothingModel.C
+    smoothingModelNew.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef smoothingModel_H
+#define smoothingModel_H
+
+#include "fvMesh.H"
+#include "volFields.H"
+#include "surfaceFields.H"
+#include "fvMatrices.H"
+#include "dictionary.H"
+#include "runTimeSelectionTables.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+/*---------------------------------------------------------------------------*\
+                       Class smoothingModel Declaration
+\*---------------------------------------------------------------------------*/
+
+class smoothingModel
+{
+protected:
+
+    // Protected Data
+
+        //- The mesh
+        const fvMesh& mesh_;
+
+        //- Model coefficients (<type>Coeffs)
+        dictionary coeffs_;
+
+        //- Laplacian scheme specification
+        string laplacian_;
+
+        //- Linear solver controls
+        dictionary solverDict_;
+
+
+    // Protected Member Functions
+
+        //- Implicit Laplacian of psi with face diffusivity gammaf
+        tmp<fvScalarMatrix> fvmLaplacian
+        (
+            const surfaceScalarField& gammaf,
+            volScalarField& psi
+        ) const;
+
+        //- Explicit Laplacian of psi with face diffusivity gammaf
+        tmp<volScalarField> fvcLaplacian
+        (
+            const surfaceScalarField& gammaf,
+            const volScalarField& psi
+        ) const;
+
+        //- Solve eqn, the theta-scheme step
+        //      rDeltaT*(psi - psi0) = theta*lap(psi) + (1 - theta)*lap(psi0)
+        //  given rhs = rDeltaT*psi0 + (1 - theta)*lap(psi0), and restore
+        //  exact conservation: the step's residual, evaluated explicitly,
+        //  sums to the mass error and is returned to the cells.
+        //  Returns the linear-solver iterations.
+        label solveConservative
+        (
+            fvScalarMatrix& eqn,
+            volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            const scalarField& rhs,
+            const scalar rDeltaT,
+            const scalar theta
+        ) const;
+
+        //- Largest explicit step that keeps psi non-negative:
+        //  min over cells of V/sum(face coefficients)
+        scalar explicitStepLimit
+        (
+            const surfaceScalarField& gammaf,
+            volScalarField& psi
+        ) const;
+
+
+public:
+
+    //- Runtime type information
+    TypeName("smoothingModel");
+
+
+    // Declare run-time constructor selection table
+
+        declareRunTimeSelectionTable
+        (
+            autoPtr,
+            smoothingModel,
+            dictionary,
+            (
+                const dictionary& dict,
+                const fvMesh& mesh
+            ),
+            (dict, mesh)
+        );
+
+
+    // Constructors
+
+        //- Construct from the aggregation dictionary and the mesh
+        smoothingModel
+        (
+            const word& type,
+            const dictionary& dict,
+            const fvMesh& mesh
+        );
+
+        //- No copy construct
+        smoothingModel(const smoothingModel&) = delete;
+
+        //- No copy assignment
+        void operator=(const smoothingModel&) = delete;
+
+
+    // Selectors
+
+        //- Select from the keyword \c smoothing
+        static autoPtr<smoothingModel> New
+        (
+            const dictionary& dict,
+            const fvMesh& mesh
+        );
+
+
+    //- Destructor
+    virtual ~smoothingModel() = default;
+
+
+    // Member Functions
+
+        //- Number of pseudo-time steps (0 if not applicable)
+        virtual label nSteps() const = 0;
+
+        //- Diffuse psi over the pseudo-time tau with face diffusivity
+        //  gammaf; returns the linear-solver iterations spent
+        virtual label smooth
+        (
+            volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            const scalar tau
+        ) const = 0;
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //
