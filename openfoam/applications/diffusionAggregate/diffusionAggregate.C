@@ -64,7 +64,16 @@ int main(int argc, char *argv[])
     #include "setRootCase.H"
     #include "createTime.H"
 
-    instantList timeDirs = timeSelector::select0(runTime, args);
+    // Times of the undecomposed case, which holds the cloud: a processor
+    // directory need not have them yet
+    const instantList timeDirs
+    (
+        timeSelector::select
+        (
+            Time::findTimes(runTime.globalPath(), runTime.constant()),
+            args
+        )
+    );
 
     #include "createMesh.H"
 

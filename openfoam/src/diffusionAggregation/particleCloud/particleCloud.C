@@ -247,6 +247,7 @@ Foam::particleCloud::particleCloud
         if (!dropOutside)
         {
             OStringStream first;
+            first.precision(8);
             for (label i = 0; i < min(outside.size(), label(5)); ++i)
             {
                 first << "    particle " << outside[i] << " at "
