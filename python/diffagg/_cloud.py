@@ -1,0 +1,209 @@
+"""The particle cloud as ``diffusionAggregate`` reads it.
+
+Layout: ``<case>/<time>/lagrangian/<cloud>/`` holds IOField files
+
+========  ============  ==========================================  ========
+file      class         meaning                                     unit
+========  ============  ==========================================  ========
+``x``     vectorField   particle positions                          m
+``d``     scalarField   particle diameters                          m
+``U``     vectorField   particle velocities (optional)              m/s
+``f``     vectorField   force of the fluid on each particle (opt.)  N
+========  ============  ==========================================  ========
+
+(``x`` and not ``positions``: OpenFOAM's own ``positions`` file is barycentric.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from ._exceptions import ConfigError, PathLike, ReadError
+from ._foamio import read_field_list, write_field_list
+
+__all__ = ["Cloud", "cloud_path", "read_cloud", "write_cloud"]
+
+DEFAULT_CLOUD = "particles"
+_FILES = {"positions": "x", "diameters": "d", "velocities": "U", "forces": "f"}
+
+
+@dataclass(frozen=True)
+class Cloud:
+    """Particle data of one cloud at one time.
+
+    Attributes
+    ----------
+    positions
+        ``(N, 3)`` particle centres (m).
+    diameters
+        ``(N,)`` particle diameters (m).
+    velocities
+        ``(N, 3)`` particle velocities (m/s), or ``None``.
+    forces
+        ``(N, 3)`` force of the fluid on each particle (N), or ``None``.
+    """
+
+    positions: npt.NDArray[np.float64]
+    diameters: npt.NDArray[np.float64]
+    velocities: npt.NDArray[np.float64] | None = None
+    forces: npt.NDArray[np.float64] | None = None
+
+    def __len__(self) -> int:
+        return len(self.diameters)
+
+    @property
+    def volumes(self) -> npt.NDArray[np.float64]:
+        """``(N,)`` particle volumes π d³/6 (m³)."""
+        return np.pi * self.diameters**3 / 6.0
+
+
+def cloud_path(case: PathLike, time: str = "0", cloud: str = DEFAULT_CLOUD) -> Path:
+    """Return the folder ``<case>/<time>/lagrangian/<cloud>``."""
+    return Path(case) / str(time) / "lagrangian" / cloud
+
+
+def _vectors(name: str, values: npt.ArrayLike, n: int | None) -> npt.NDArray[np.float64]:
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{name} must be numbers") from None
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ConfigError(f"{name} must have shape (N, 3), got {arr.shape}")
+    if n is not None and len(arr) != n:
+        raise ConfigError(f"{name} has {len(arr)} rows but there are {n} particles")
+    if not np.isfinite(arr).all():
+        bad = int(np.flatnonzero(~np.isfinite(arr).all(axis=1))[0])
+        raise ConfigError(f"{name} must be finite: particle {bad} has {arr[bad].tolist()}")
+    return arr
+
+
+def _check(
+    positions: npt.ArrayLike,
+    diameters: npt.ArrayLike,
+    velocities: npt.ArrayLike | None,
+    forces: npt.ArrayLike | None,
+) -> Cloud:
+    pos = _vectors("positions", positions, None)
+    n = len(pos)
+    try:
+        d = np.asarray(diameters, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ConfigError("diameters must be numbers") from None
+    if d.ndim == 0:
+        d = np.full(n, float(d))
+    if d.shape != (n,):
+        raise ConfigError(f"diameters must have shape ({n},) like the positions, got {d.shape}")
+    bad = np.flatnonzero(~(np.isfinite(d) & (d > 0)))
+    if bad.size:
+        raise ConfigError(
+            f"diameters must be finite and > 0: particle {int(bad[0])} has {d[bad[0]]!r} "
+            f"({bad.size} bad in all)"
+        )
+    vel = None if velocities is None else _vectors("velocities", velocities, n)
+    frc = None if forces is None else _vectors("forces", forces, n)
+    return Cloud(pos, d, vel, frc)
+
+
+def write_cloud(
+    case: PathLike,
+    positions: npt.ArrayLike,
+    diameters: npt.ArrayLike,
+    velocities: npt.ArrayLike | None = None,
+    forces: npt.ArrayLike | None = None,
+    time: str = "0",
+    cloud: str = DEFAULT_CLOUD,
+    binary: bool = True,
+) -> Path:
+    """Validate particle data and write it as a cloud ``diffusionAggregate`` reads.
+
+    Nothing is written unless all the data is valid. Optional fields that are not given are
+    removed from the cloud folder if a previous cloud left them there.
+
+    Parameters
+    ----------
+    case
+        The OpenFOAM case folder.
+    positions
+        ``(N, 3)`` particle centres (m).
+    diameters
+        ``(N,)`` diameters (m), all > 0; a scalar means the same diameter for all.
+    velocities
+        Optional ``(N, 3)`` velocities (m/s).
+    forces
+        Optional ``(N, 3)`` forces of the fluid on the particles (N).
+    time
+        Time folder name.
+    cloud
+        Cloud name.
+    binary
+        Binary (default, fast) or ASCII files.
+
+    Returns
+    -------
+    pathlib.Path
+        The cloud folder.
+
+    Raises
+    ------
+    ConfigError
+        If the data is invalid (wrong shape, non-finite values, diameters <= 0, unequal lengths).
+    WriteError
+        If a file cannot be written.
+    """
+    data = _check(positions, diameters, velocities, forces)
+    folder = cloud_path(case, time, cloud)
+    location = f"{time}/lagrangian/{cloud}"
+    for attr, name in _FILES.items():
+        values = getattr(data, attr)
+        path = folder / name
+        if values is None:
+            path.unlink(missing_ok=True)
+            continue
+        cls = "scalarField" if values.ndim == 1 else "vectorField"
+        write_field_list(path, values, cls, name, binary=binary, location=location)
+    return folder
+
+
+def read_cloud(case: PathLike, time: str = "0", cloud: str = DEFAULT_CLOUD) -> Cloud:
+    """Read a cloud written by :func:`write_cloud` (or by any tool using the same layout).
+
+    Parameters
+    ----------
+    case
+        The OpenFOAM case folder.
+    time
+        Time folder name.
+    cloud
+        Cloud name.
+
+    Returns
+    -------
+    Cloud
+        The particle data; ``velocities`` / ``forces`` are ``None`` where their file is absent.
+
+    Raises
+    ------
+    ReadError
+        If ``x`` or ``d`` is missing or unreadable, or the files disagree in length or kind.
+    """
+    folder = cloud_path(case, time, cloud)
+    arrays = {}
+    for attr, name in _FILES.items():
+        path = folder / name
+        if not path.is_file():
+            if attr in ("positions", "diameters"):
+                raise ReadError(path, f"missing: a cloud needs the files x and d in {folder}")
+            arrays[attr] = None
+            continue
+        values = read_field_list(path)
+        if values.dtype.kind != "f" or values.ndim != (1 if name == "d" else 2):
+            kind = "scalarField" if name == "d" else "vectorField"
+            raise ReadError(path, f"expected a {kind}")
+        if attr != "positions" and len(values) != len(arrays["positions"]):
+            raise ReadError(path, f"has {len(values)} entries but x has {len(arrays['positions'])}")
+        arrays[attr] = values
+    return Cloud(**arrays)

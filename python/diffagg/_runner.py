@@ -1,0 +1,315 @@
+"""Running OpenFOAM programs and ``diffusionAggregate`` on a case, serial or in parallel."""
+
+from __future__ import annotations
+
+import json
+import re
+import shlex
+import shutil
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ._case import (
+    AGGREGATE_DICT,
+    _parsed,
+    ensure_decompose_par_dict,
+    write_control_dict,
+    write_fv_schemes,
+    write_fv_solution,
+)
+from ._env import apply_foam_environment
+from ._exceptions import FoamError, PathLike, ReadError
+from ._foamio import read_vol_field
+
+__all__ = [
+    "cell_centres",
+    "cell_volumes",
+    "output_fields",
+    "read_field",
+    "read_summary",
+    "run_aggregate",
+    "run_application",
+]
+
+UTILITY = "diffusionAggregate"
+MPI_FLAGS = ("--allow-run-as-root", "--oversubscribe")
+_FATAL = re.compile(r"^(?:\[\d+\] ?)?--> FOAM FATAL (?:IO )?ERROR", re.MULTILINE)
+_FATAL_END = re.compile(r"^(?:\[\d+\] ?)?FOAM (?:parallel run )?(?:exiting|aborting)", re.MULTILINE)
+_RANK_PREFIX = re.compile(r"^\[\d+\] ?", re.MULTILINE)
+
+
+def fatal_text(log: str, tail: int = 20) -> str:
+    """Extract the first ``--> FOAM FATAL (IO) ERROR`` block from a log (ranks' ``[n]`` removed).
+
+    Parameters
+    ----------
+    log
+        Text of a log file.
+    tail
+        Number of last lines returned when there is no such block.
+
+    Returns
+    -------
+    str
+        The block, up to and including ``FOAM exiting`` / ``FOAM aborting``; else the log's tail.
+    """
+    start = _FATAL.search(log)
+    if start is None:
+        return "\n".join(log.rstrip().splitlines()[-tail:])
+    end = _FATAL_END.search(log, start.end())
+    block = log[start.start() : end.end() if end else None]
+    return _RANK_PREFIX.sub("", block).strip()
+
+
+def _runner_classes() -> tuple[type, type]:
+    """PyFoam's runner and MPI launcher, adapted: no ``<case>.foam`` file, root-safe mpirun."""
+    from PyFoam.Execution.BasicRunner import BasicRunner
+    from PyFoam.Execution.ParallelExecution import LAMMachine
+    from PyFoam.RunDictionary.SolutionDirectory import SolutionDirectory
+
+    class Runner(BasicRunner):  # type: ignore[misc]
+        def getSolutionDirectory(self, archive: Any = None) -> Any:
+            return SolutionDirectory(self.dir, archive=archive, parallel=True, paraviewLink=False)
+
+    class Machine(LAMMachine):  # type: ignore[misc]
+        def buildMPIrun(self, argv: list[str], expandApplication: bool = True) -> list[str]:
+            cmd = list(super().buildMPIrun(argv, expandApplication))
+            return cmd[:1] + list(MPI_FLAGS) + cmd[1:]
+
+    return Runner, Machine
+
+
+def run_application(
+    case: PathLike,
+    app: str,
+    args: Sequence[str] = (),
+    nprocs: int = 1,
+    log_name: str | None = None,
+) -> Path:
+    """Run an OpenFOAM program on a case through PyFoam's runner; keep its log in the case.
+
+    Parameters
+    ----------
+    case
+        The case folder.
+    app
+        Program name (on ``PATH`` in the OpenFOAM environment, see
+        :func:`diffagg.foam_environment`).
+    args
+        Further arguments (``-case <case>`` is added; ``-parallel`` too when ``nprocs > 1``).
+        Each is passed as one word: PyFoam hands the command line to a shell, so every argument
+        is quoted.
+    nprocs
+        Number of MPI ranks; > 1 runs ``mpirun -np nprocs --allow-run-as-root --oversubscribe``.
+    log_name
+        Log file name in the case; default ``log.<app>``.
+
+    Returns
+    -------
+    pathlib.Path
+        The log file.
+
+    Raises
+    ------
+    FoamError
+        If the program is not found, or fails (non-zero exit status or a FATAL ERROR in its
+        log); carries OpenFOAM's error text.
+    """
+    case = Path(case)
+    apply_foam_environment()
+    if shutil.which(app) is None:
+        raise FoamError(
+            app,
+            None,
+            f"{app} not found on PATH; run ./Allwmake (or source the OpenFOAM environment)",
+        )
+    if not case.is_dir():
+        raise FoamError(app, None, f"case folder {case} does not exist")
+    log = case / (log_name or f"log.{app}")
+    argv = [shlex.quote(a) for a in [app, "-case", str(case), *map(str, args)]]
+    Runner, Machine = _runner_classes()
+    lam = Machine(nr=nprocs) if nprocs > 1 else None
+    runner = Runner(
+        argv=argv,
+        silent=True,
+        logname=log.name,
+        lam=lam,
+        writeState=False,
+    )
+    runner.run.isLinux = False  # PyFoam's memory sampler prints noise for short-lived programs
+    runner.start()
+    pyfoam_log = Path(runner.logFile)
+    if pyfoam_log.is_file():
+        pyfoam_log.replace(log)
+    # PyFoam's FoamThread keeps the subprocess.Popen as .run; its own returncode is set late
+    returncode = runner.run.run.wait()
+    if returncode != 0 or not runner.runOK():
+        text = log.read_text(errors="replace") if log.is_file() else ""
+        raise FoamError(app, log, fatal_text(text) or "(empty log)", returncode)
+    return log
+
+
+def output_fields(case: PathLike) -> list[str]:
+    """Names of the fields ``diffusionAggregate`` writes, from ``system/diffusionAggregateDict``.
+
+    ``outputs (alpha U F)`` and ``cloud particles`` give ``alpha.particles`` etc.
+    """
+    path = Path(case) / "system" / AGGREGATE_DICT
+    cloud, outputs = "particles", ["alpha", "U", "F"]
+    if path.is_file():
+        parsed = _parsed(path)
+        cloud = str(parsed.content.get("cloud", cloud))
+        outputs = [str(o) for o in parsed.content.get("outputs", outputs)]
+    return [f"{name}.{cloud}" for name in outputs]
+
+
+def _time_key(name: str) -> float:
+    try:
+        return float(name)
+    except ValueError:
+        return float("nan")
+
+
+def _times(folder: Path) -> list[str]:
+    if not folder.is_dir():
+        return []
+    names = [p.name for p in folder.iterdir() if p.is_dir() and not np.isnan(_time_key(p.name))]
+    return sorted(names, key=_time_key)
+
+
+def read_summary(case: PathLike, time: str | None = None) -> dict[str, Any]:
+    """Load ``postProcessing/diffusionAggregate/<time>/summary.json`` (latest time by default).
+
+    Raises
+    ------
+    ReadError
+        If there is no summary or it is not valid JSON.
+    """
+    base = Path(case) / "postProcessing" / UTILITY
+    if time is None:
+        times = _times(base)
+        if not times:
+            raise ReadError(base, "no summary: diffusionAggregate wrote no time folder here")
+        time = times[-1]
+    path = base / str(time) / "summary.json"
+    try:
+        return json.loads(path.read_text())
+    except OSError:
+        raise ReadError(path, "no summary written by diffusionAggregate") from None
+    except json.JSONDecodeError as exc:
+        raise ReadError(path, f"invalid JSON: {exc}") from None
+
+
+def run_aggregate(
+    case: PathLike,
+    nprocs: int = 1,
+    time: str | None = None,
+    decomposition: str = "simple",
+) -> dict[str, Any]:
+    """Run ``diffusionAggregate`` on a case and return its JSON summary.
+
+    Serial: ``diffusionAggregate -case <case> [-time t]``. Parallel: make
+    ``system/decomposeParDict`` ask for ``nprocs`` subdomains (written with ``decomposition`` if
+    absent), ``decomposePar -force``, ``mpirun -np nprocs diffusionAggregate -parallel``, then
+    ``reconstructPar -fields '(<outputs>)' -noLagrangian`` for the times written. The cloud stays
+    in the undecomposed case; every rank reads it from there.
+
+    Parameters
+    ----------
+    case
+        The case folder.
+    nprocs
+        Number of MPI ranks.
+    time
+        Time to process (``-time``); default: the utility's default.
+    decomposition
+        Method for a new ``decomposeParDict``: ``simple``, ``hierarchical`` or ``manual``.
+
+    Returns
+    -------
+    dict
+        The summary the utility wrote (``postProcessing/diffusionAggregate/<time>/summary.json``).
+    """
+    case = Path(case)
+    time_args = ["-time", str(time)] if time is not None else []
+    if nprocs <= 1:
+        run_application(case, UTILITY, time_args)
+        return read_summary(case, time)
+    ensure_decompose_par_dict(case, nprocs, decomposition)
+    run_application(case, "decomposePar", ["-force", *time_args])
+    run_application(case, UTILITY, time_args, nprocs=nprocs)
+    fields = output_fields(case)
+    written = [
+        t
+        for t in _times(case / "processor0")
+        if any((case / "processor0" / t / f).is_file() for f in fields)
+    ]
+    if written:
+        args = ["-fields", f"({' '.join(fields)})", "-noLagrangian", "-time", ",".join(written)]
+        if any(_time_key(t) == 0 for t in written):
+            args.append("-withZero")
+        run_application(case, "reconstructPar", args)
+    return read_summary(case, time)
+
+
+def read_field(case: PathLike, time: str, name: str) -> np.ndarray:
+    """Cell values of the volume field ``<case>/<time>/<name>``: ``(n,)`` or ``(n, 3)``."""
+    return read_vol_field(Path(case) / str(time) / name)
+
+
+_GEOMETRY_CACHE: dict[tuple[str, tuple[int, ...]], tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _mesh_stamp(case: Path) -> tuple[int, ...]:
+    mesh = case / "constant" / "polyMesh"
+    stamp = []
+    for name in ("points", "faces", "owner", "neighbour"):
+        try:
+            stamp.append((mesh / name).stat().st_mtime_ns)
+        except OSError:
+            stamp.append(-1)
+    return tuple(stamp)
+
+
+def _geometry(case: PathLike) -> tuple[np.ndarray, np.ndarray]:
+    """Cell volumes and centres computed by OpenFOAM in a scratch case sharing the mesh."""
+    case = Path(case).resolve()
+    mesh = case / "constant" / "polyMesh"
+    if not (mesh / "owner").is_file():
+        raise ReadError(mesh, "no mesh here (constant/polyMesh/owner missing)")
+    key = (str(case), _mesh_stamp(case))
+    if key not in _GEOMETRY_CACHE:
+        with tempfile.TemporaryDirectory(prefix="diffagg-geometry-") as tmp:
+            scratch = Path(tmp)
+            (scratch / "constant").mkdir()
+            (scratch / "0").mkdir()
+            (scratch / "constant" / "polyMesh").symlink_to(mesh)
+            write_control_dict(scratch, application="postProcess", binary=True)
+            write_fv_schemes(scratch)
+            write_fv_solution(scratch)
+            run_application(
+                scratch,
+                "postProcess",
+                ["-funcs", "(writeCellVolumes writeCellCentres)", "-time", "0"],
+            )
+            _GEOMETRY_CACHE[key] = (
+                read_vol_field(scratch / "0" / "V"),
+                read_vol_field(scratch / "0" / "C"),
+            )
+    volumes, centres = _GEOMETRY_CACHE[key]
+    return volumes.copy(), centres.copy()
+
+
+def cell_volumes(case: PathLike) -> npt.NDArray[np.float64]:
+    """``(n_cells,)`` cell volumes, as OpenFOAM computes them (``writeCellVolumes``); cached."""
+    return _geometry(case)[0]
+
+
+def cell_centres(case: PathLike) -> npt.NDArray[np.float64]:
+    """``(n_cells, 3)`` cell centres, as OpenFOAM computes them (``writeCellCentres``); cached."""
+    return _geometry(case)[1]

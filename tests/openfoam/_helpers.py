@@ -1,0 +1,71 @@
+"""Scene and comparison helpers shared by the utility's tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import diffagg
+
+ALPHA, U, F = "alpha.particles", "U.particles", "F.particles"
+
+
+def box_case(
+    case: Path,
+    n: tuple[int, int, int] = (10, 10, 10),
+    lengths: tuple[float, float, float] = (0.01, 0.01, 0.01),
+    **mesh_kw: Any,
+) -> Path:
+    """A box mesh with walls, plus the dictionaries a run needs."""
+    diffagg.box_mesh(case, n=n, lengths=lengths, **mesh_kw)
+    return case
+
+
+def aggregate_dict(case: Path, **entries: Any) -> None:
+    """diffusionAggregateDict with tight solver settings unless overridden."""
+    base: dict[str, Any] = {
+        "cloud": "particles",
+        "bandwidth": 3,
+        "smoothing": "implicitEuler",
+        "implicitEulerCoeffs": {"nSteps": 4},
+        "solver": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-13, "relTol": 0},
+    }
+    base.update(entries)
+    diffagg.write_aggregate_dict(case, **base)
+
+
+def random_particles(n: int, lo: Any, hi: Any, d: float, seed: int = 0) -> dict[str, np.ndarray]:
+    """Positions, diameters, velocities and forces of a reproducible random cloud."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(lo, hi, size=(n, 3))
+    return {
+        "positions": x,
+        "diameters": np.full(n, d),
+        "velocities": rng.normal(size=(n, 3)),
+        "forces": rng.normal(size=(n, 3)) * 1e-3,
+    }
+
+
+def conservation(case: Path, p: dict[str, np.ndarray], time: str = "0") -> dict[str, float]:
+    """Relative conservation errors from both sides: particle sums vs cell integrals."""
+    V = diffagg.cell_volumes(case)
+    vp = np.pi / 6 * p["diameters"] ** 3
+    alpha = diffagg.read_field(case, time, ALPHA)
+    out = {"alpha": abs(alpha @ V - vp.sum()) / vp.sum()}
+    if (case / time / U).is_file():
+        mom_p = (vp[:, None] * p["velocities"]).sum(axis=0)
+        mom_c = ((alpha * V)[:, None] * diffagg.read_field(case, time, U)).sum(axis=0)
+        scale = (vp * np.linalg.norm(p["velocities"], axis=1)).sum()
+        out["momentum"] = float(np.linalg.norm(mom_c - mom_p) / scale)
+    if (case / time / F).is_file():
+        f_c = (V[:, None] * diffagg.read_field(case, time, F)).sum(axis=0)
+        f_p = -p["forces"].sum(axis=0)
+        out["force"] = float(np.linalg.norm(f_c - f_p) / np.abs(p["forces"]).sum())
+    return out
+
+
+def rel_diff(a: np.ndarray, b: np.ndarray) -> float:
+    """max |a - b| / max |b|."""
+    return float(np.abs(a - b).max() / np.abs(b).max())
