@@ -14,7 +14,7 @@ from ._case import (
     write_fv_schemes,
     write_fv_solution,
 )
-from ._cloud import Cloud, cloud_path, read_cloud, write_cloud
+from ._cloud import Cloud, cloud_path, read_cloud, read_particle_field, write_cloud
 from ._env import apply_foam_environment, env_file, foam_environment
 from ._exceptions import ConfigError, DiffaggError, FoamError, ReadError, WriteError
 from ._foamio import (
@@ -74,6 +74,7 @@ __all__ = [
     "read_field",
     "read_field_list",
     "read_header",
+    "read_particle_field",
     "read_summary",
     "read_vol_field",
     "run_aggregate",

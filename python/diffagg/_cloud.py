@@ -25,7 +25,7 @@ import numpy.typing as npt
 from ._exceptions import ConfigError, PathLike, ReadError
 from ._foamio import read_field_list, write_field_list
 
-__all__ = ["Cloud", "cloud_path", "read_cloud", "write_cloud"]
+__all__ = ["Cloud", "cloud_path", "read_cloud", "read_particle_field", "write_cloud"]
 
 DEFAULT_CLOUD = "particles"
 _FILES = {"positions": "x", "diameters": "d", "velocities": "U", "forces": "f"}
@@ -207,3 +207,38 @@ def read_cloud(case: PathLike, time: str = "0", cloud: str = DEFAULT_CLOUD) -> C
             raise ReadError(path, f"has {len(values)} entries but x has {len(arrays['positions'])}")
         arrays[attr] = values
     return Cloud(**arrays)
+
+
+def read_particle_field(
+    case: PathLike, name: str, time: str = "0", cloud: str = DEFAULT_CLOUD
+) -> npt.NDArray[np.float64]:
+    """Read the values of a cell field sampled at the particles by ``diffusionAggregate``.
+
+    The utility writes ``<time>/lagrangian/<cloud>/<name>@p`` (its ``interpolation`` sub-
+    dictionary), one value per particle in the input order of the cloud.
+
+    Parameters
+    ----------
+    case
+        The OpenFOAM case folder.
+    name
+        The sampled cell field, e.g. ``"U.air"``.
+    time
+        Time folder name.
+    cloud
+        Cloud name.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(N,)`` for a scalar field, ``(N, 3)`` for a vector field.
+
+    Raises
+    ------
+    ReadError
+        If the file is missing or unreadable.
+    """
+    path = cloud_path(case, time, cloud) / f"{name}@p"
+    if not path.is_file():
+        raise ReadError(path, f"no sampled values of {name} (is it in interpolation.fields?)")
+    return read_field_list(path)

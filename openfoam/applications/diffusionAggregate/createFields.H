@@ -14,3 +14,12 @@ IOdictionary aggregateDict
 );
 
 coarseGraining aggregator(mesh, aggregateDict);
+
+particleSampling sampling(mesh, aggregateDict);
+
+if (!aggregator.anyOutput() && !sampling.active())
+{
+    FatalIOErrorInFunction(aggregateDict)
+        << "Nothing to do: outputs is empty and no interpolation fields"
+        << " are given" << exit(FatalIOError);
+}

@@ -20,6 +20,8 @@ Description
     tau with D*tau = b^2/4.  Writes alpha.<cloud>, U.<cloud>, F.<cloud> in
     each selected time that holds the cloud <time>/lagrangian/<cloud>/{x,d,U,f},
     and a JSON summary in postProcessing/diffusionAggregate/<time>/.
+    Optionally samples cell fields, diffused to the same bandwidth, at the
+    particles: <time>/lagrangian/<cloud>/<field>@p.
 
     Serial or parallel (decomposePar, then -parallel): every rank reads the
     cloud from the undecomposed case and keeps the particles it owns.
@@ -40,6 +42,7 @@ Usage
 #include "timeSelector.H"
 #include "particleCloud.H"
 #include "coarseGraining.H"
+#include "particleSampling.H"
 #include "runSummary.H"
 #include "clockTime.H"
 
@@ -96,6 +99,9 @@ int main(int argc, char *argv[])
 
         mesh.readUpdate();
 
+        // Fail on a missing field to sample before anything is written
+        sampling.check(aggregator);
+
         clockTime clock;
         runSummary summary;
         summary.add("time", runTime.timeName());
@@ -131,7 +137,13 @@ int main(int argc, char *argv[])
 
         aggregator.aggregate(cloud, summary);
 
+        if (sampling.active())
+        {
+            sampling.sample(aggregator, cloud, summary);
+        }
+
         aggregator.write();
+        sampling.write(cloud);
         summary.subDict("timing").add("write", clock.timeIncrement());
         summary.subDict("timing").add("total", clock.elapsedTime());
 

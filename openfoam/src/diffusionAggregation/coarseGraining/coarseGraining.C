@@ -190,12 +190,6 @@ Foam::coarseGraining::coarseGraining
                 << exit(FatalIOError);
         }
     }
-    if (!doAlpha_ && !doU_ && !doF_)
-    {
-        FatalIOErrorInFunction(dict)
-            << "outputs is empty; give any of (alpha U F)"
-            << exit(FatalIOError);
-    }
 
     const word outside(dict.getOrDefault<word>("outsideParticles", "error"));
     if (outside == "drop") dropOutside_ = true;
@@ -398,12 +392,13 @@ void Foam::coarseGraining::aggregate
     // Smooth
     dictionary fields;
     const label nParticles = returnReduce(d.size(), sumOp<label>());
-    tmp<surfaceScalarField> tDf(diffusivity(cells, d, summary));
+    DfPtr_.reset(diffusivity(cells, d, summary).ptr());
+    const surfaceScalarField& Df = DfPtr_();
 
     label nIter = 0;
     if (nParticles)
     {
-        nIter = smooth(alpha, tDf());
+        nIter = smooth(alpha, Df);
     }
     {
         dictionary a;
@@ -451,7 +446,7 @@ void Foam::coarseGraining::aggregate
     if (doU_)
     {
         label it = 0;
-        if (nParticles) it = smooth(momentum, tDf());
+        if (nParticles) it = smooth(momentum, Df);
 
         dictionary u;
         const vector pSum(gSum(Vp*U));
@@ -477,7 +472,7 @@ void Foam::coarseGraining::aggregate
     if (doF_)
     {
         label it = 0;
-        if (nParticles) it = smooth(force, tDf());
+        if (nParticles) it = smooth(force, Df);
 
         dictionary fd;
         const vector integral(gSum(force*mesh_.V().field()));
@@ -561,6 +556,15 @@ void Foam::coarseGraining::aggregate
         doF_ ? cloud.f() : none,
         summary
     );
+}
+
+
+bool Foam::coarseGraining::computes(const word& name) const
+{
+    return
+        (doAlpha_ && name == alphaName())
+     || (doU_ && name == UName())
+     || (doF_ && name == FName());
 }
 
 

@@ -121,6 +121,9 @@ class coarseGraining
         autoPtr<volVectorField> UPtr_;
         autoPtr<volVectorField> FPtr_;
 
+        //- Face diffusivity of the last aggregation
+        autoPtr<surfaceScalarField> DfPtr_;
+
         //- Work field with zero-flux boundaries
         mutable autoPtr<volScalarField> workPtr_;
 
@@ -165,6 +168,7 @@ public:
 
             const word& cloudName() const { return cloudName_; }
             bool needU() const { return doU_; }
+            bool anyOutput() const { return doAlpha_ || doU_ || doF_; }
             bool needF() const { return doF_; }
             bool dropOutside() const { return dropOutside_; }
             const smoothingModel& smoothing() const { return smoothing_(); }
@@ -214,6 +218,18 @@ public:
             const volScalarField& alpha() const { return alphaPtr_(); }
             const volVectorField& U() const { return UPtr_(); }
             const volVectorField& F() const { return FPtr_(); }
+            bool hasF() const { return FPtr_.valid(); }
+
+            //- The face diffusivity of the last aggregation
+            const surfaceScalarField& Df() const { return DfPtr_(); }
+
+            //- True if the field name is one of the requested outputs
+            bool computes(const word& name) const;
+
+            //- A field computed by the last aggregation, or nullptr
+            template<class Type>
+            const GeometricField<Type, fvPatchField, volMesh>*
+            findField(const word& name) const;
 
 
         // Output
@@ -222,6 +238,30 @@ public:
             //  temporary folder first, then renamed into place
             void write() const;
 };
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+template<>
+inline const volScalarField* coarseGraining::findField<scalar>
+(
+    const word& name
+) const
+{
+    return (alphaPtr_.valid() && name == alphaPtr_->name())
+        ? alphaPtr_.get() : nullptr;
+}
+
+template<>
+inline const volVectorField* coarseGraining::findField<vector>
+(
+    const word& name
+) const
+{
+    if (UPtr_.valid() && name == UPtr_->name()) return UPtr_.get();
+    if (FPtr_.valid() && name == FPtr_->name()) return FPtr_.get();
+    return nullptr;
+}
 
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //

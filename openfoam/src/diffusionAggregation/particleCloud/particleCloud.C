@@ -54,7 +54,8 @@ bool Foam::particleCloud::readField
 (
     const word& fieldName,
     const bool mandatory,
-    Field<Type>& values
+    Field<Type>& values,
+    IOstream::streamFormat* format
 ) const
 {
     const fileName file(dir_/fieldName);
@@ -113,6 +114,11 @@ bool Foam::particleCloud::readField
             << 8*io.labelByteSize() << " scalar=" << 8*io.scalarByteSize()
             << " bits; this build uses label=" << 8*sizeof(label)
             << " scalar=" << 8*sizeof(scalar) << exit(FatalIOError);
+    }
+
+    if (format)
+    {
+        *format = is.format();
     }
 
     is >> values;
@@ -183,7 +189,8 @@ Foam::particleCloud::particleCloud
     nDropped_(0),
     droppedVolume_(0),
     hasU_(false),
-    hasF_(false)
+    hasF_(false),
+    format_(IOstream::BINARY)
 {
     // Every rank reads the whole cloud from the undecomposed case
     vectorField x;
@@ -191,7 +198,7 @@ Foam::particleCloud::particleCloud
     vectorField U;
     vectorField f;
 
-    readField(word("x"), true, x);
+    readField(word("x"), true, x, &format_);
     readField(word("d"), true, d);
     hasU_ = readU && readField(word("U"), false, U);
     hasF_ = readF && readField(word("f"), false, f);

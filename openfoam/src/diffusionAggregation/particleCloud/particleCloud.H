@@ -89,6 +89,9 @@ class particleCloud
         bool hasU_;
         bool hasF_;
 
+        //- Format of the position file (output files follow it)
+        IOstream::streamFormat format_;
+
 
     // Private Member Functions
 
@@ -98,7 +101,8 @@ class particleCloud
         (
             const word& fieldName,
             const bool mandatory,
-            Field<Type>& values
+            Field<Type>& values,
+            IOstream::streamFormat* format = nullptr
         ) const;
 
 
@@ -137,6 +141,7 @@ public:
     // Member Functions
 
         const word& name() const { return name_; }
+        IOstream::streamFormat format() const { return format_; }
         const fileName& dir() const { return dir_; }
 
         //- Particles in the files (all ranks)
