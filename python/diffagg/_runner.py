@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import shlex
 import shutil
@@ -120,7 +121,7 @@ def run_application(
         If the program is not found, or fails (non-zero exit status or a FATAL ERROR in its
         log); carries OpenFOAM's error text.
     """
-    case = Path(case)
+    case = Path(case).resolve()
     apply_foam_environment()
     if shutil.which(app) is None:
         raise FoamError(
@@ -134,15 +135,22 @@ def run_application(
     argv = [shlex.quote(a) for a in [app, "-case", str(case), *map(str, args)]]
     Runner, Machine = _runner_classes()
     lam = Machine(nr=nprocs) if nprocs > 1 else None
-    runner = Runner(
-        argv=argv,
-        silent=True,
-        logname=log.name,
-        lam=lam,
-        writeState=False,
-    )
-    runner.run.isLinux = False  # PyFoam's memory sampler prints noise for short-lived programs
-    runner.start()
+    # Run inside the case: some programs (polyDualMesh, surfaceFeatures...) write into the
+    # working directory, and nothing may land outside the case
+    previous = os.getcwd()
+    os.chdir(case)
+    try:
+        runner = Runner(
+            argv=argv,
+            silent=True,
+            logname=log.name,
+            lam=lam,
+            writeState=False,
+        )
+        runner.run.isLinux = False  # PyFoam's memory sampler prints noise for short programs
+        runner.start()
+    finally:
+        os.chdir(previous)
     pyfoam_log = Path(runner.logFile)
     if pyfoam_log.is_file():
         pyfoam_log.replace(log)

@@ -24,9 +24,14 @@ def box_case(
 
 
 def aggregate_dict(case: Path, **entries: Any) -> None:
-    """diffusionAggregateDict with tight solver settings unless overridden."""
+    """diffusionAggregateDict with tight solver settings unless overridden.
+
+    PCM seeding and plain implicit Euler: the configuration whose properties (exact
+    adjointness, equality with laplacianFoam) these tests pin; the defaults are tested apart.
+    """
     base: dict[str, Any] = {
         "cloud": "particles",
+        "seeding": "centroid",
         "bandwidth": 3,
         "smoothing": "implicitEuler",
         "implicitEulerCoeffs": {"nSteps": 4},

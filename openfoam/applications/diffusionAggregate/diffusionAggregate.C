@@ -108,8 +108,8 @@ int main(int argc, char *argv[])
         summary.add("cloud", aggregator.cloudName());
         summary.add("nProcs", Pstream::nProcs());
         summary.add("nCells", returnReduce(mesh.nCells(), sumOp<label>()));
-        summary.add("seeding", aggregateDict.getOrDefault<word>("seeding", "centroid"));
-        summary.add("smoothing", aggregateDict.getOrDefault<word>("smoothing", "implicitEuler"));
+        summary.add("seeding", aggregator.seeding().type());
+        summary.add("smoothing", aggregator.smoothing().type());
         summary.add("nSteps", aggregator.smoothing().nSteps());
 
         const particleCloud cloud
@@ -130,6 +130,8 @@ int main(int argc, char *argv[])
 
         dictionary& timing = summary.subDictOrAdd("timing");
         timing.add("readLocate", clock.timeIncrement());
+        timing.add("read", cloud.readTime());
+        timing.add("locate", cloud.locateTime());
 
         Info<< "    particles: " << cloud.nTotal() << " read, "
             << returnReduce(cloud.size(), sumOp<label>()) << " located, "
@@ -141,6 +143,7 @@ int main(int argc, char *argv[])
         {
             sampling.sample(aggregator, cloud, summary);
         }
+        clock.timeIncrement();  // seed, smooth and sample timed inside
 
         aggregator.write();
         sampling.write(cloud);

@@ -16,6 +16,7 @@ License
 #include "surfaceInterpolate.H"
 #include "linear.H"
 #include "OSspecific.H"
+#include "Pstream.H"
 #include "mathematicalConstants.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
@@ -34,6 +35,44 @@ namespace Foam
 static List<scalar> toList(const vector& v)
 {
     return List<scalar>({v.x(), v.y(), v.z()});
+}
+
+// Compensated (Neumaier) sum over all ranks: the conservation checks must
+// measure round-off, not the error of a naive sum over 10^6 cells
+static scalar accurateSum(const UList<scalar>& values)
+{
+    scalar sum = 0;
+    scalar c = 0;
+    for (const scalar v : values)
+    {
+        const scalar t = sum + v;
+        c += (mag(sum) >= mag(v)) ? (sum - t) + v : (v - t) + sum;
+        sum = t;
+    }
+    List<scalar> parts(Pstream::nProcs(), Zero);
+    parts[Pstream::myProcNo()] = sum + c;
+    Pstream::gatherList(parts);
+    Pstream::scatterList(parts);
+    scalar total = 0;
+    c = 0;
+    for (const scalar v : parts)
+    {
+        const scalar t = total + v;
+        c += (mag(total) >= mag(v)) ? (total - t) + v : (v - t) + total;
+        total = t;
+    }
+    return total + c;
+}
+
+static vector accurateSum(const UList<vector>& values)
+{
+    const vectorField v(values);
+    return vector
+    (
+        accurateSum(v.component(0)()),
+        accurateSum(v.component(1)()),
+        accurateSum(v.component(2)())
+    );
 }
 
 template<class GeoField>
@@ -117,7 +156,7 @@ void Foam::coarseGraining::report
 ) const
 {
     const scalarField& V = mesh_.V().field();
-    const scalar integral = gSum(phi*V);
+    const scalar integral = accurateSum(phi*V);
     const label nCells = returnReduce(phi.size(), sumOp<label>());
 
     label nNeg = 0;
@@ -364,7 +403,7 @@ void Foam::coarseGraining::aggregate
     FPtr_.clear();
 
     const scalarField Vp((constant::mathematical::pi/6)*pow3(d));
-    const scalar sumVp = gSum(Vp);
+    const scalar sumVp = accurateSum(Vp);
 
     // Seed
     scalarField alpha(seeding_->seed(cells, positions, Vp));
@@ -393,17 +432,33 @@ void Foam::coarseGraining::aggregate
     dictionary fields;
     const label nParticles = returnReduce(d.size(), sumOp<label>());
     DfPtr_.reset(diffusivity(cells, d, summary).ptr());
+    smoothing_->clearCache();
     const surfaceScalarField& Df = DfPtr_();
 
     label nIter = 0;
+    scalar clipped = 0;
     if (nParticles)
     {
         nIter = smooth(alpha, Df);
+
+        // A monotone scheme cannot make negatives: any are linear-solver
+        // round-off.  Remove them conservatively (scale the positive part).
+        if (smoothing_->monotone())
+        {
+            const scalarField& V = mesh_.V().field();
+            clipped = -gSum(V*min(alpha, scalar(0)));
+            if (clipped > 0)
+            {
+                const scalar positive = gSum(V*max(alpha, scalar(0)));
+                alpha = max(alpha, scalar(0))*((positive - clipped)/positive);
+            }
+        }
     }
     {
         dictionary a;
         report(a, alpha, sumVp, sumVp);
         a.add("iterations", nIter);
+        a.add("solverNegativesRemoved", clipped);
 
         const scalarField& V = mesh_.V().field();
         scalar aboveVolume = 0;
@@ -449,9 +504,9 @@ void Foam::coarseGraining::aggregate
         if (nParticles) it = smooth(momentum, Df);
 
         dictionary u;
-        const vector pSum(gSum(Vp*U));
+        const vector pSum(accurateSum(Vp*U));
         const scalar scale = gSum(Vp*mag(U));
-        const vector integral(gSum(momentum*mesh_.V().field()));
+        const vector integral(accurateSum(momentum*mesh_.V().field()));
         u.add("momentumIntegral", toList(integral));
         u.add("momentumParticleSum", toList(pSum));
         u.add("momentumRelativeError", mag(integral - pSum)/max(scale, VSMALL));
@@ -475,8 +530,8 @@ void Foam::coarseGraining::aggregate
         if (nParticles) it = smooth(force, Df);
 
         dictionary fd;
-        const vector integral(gSum(force*mesh_.V().field()));
-        const vector fSum(-gSum(f));
+        const vector integral(accurateSum(force*mesh_.V().field()));
+        const vector fSum(-accurateSum(f));
         fd.add("integral", toList(integral));
         fd.add("particleSum", toList(fSum));
         fd.add("relativeError", mag(integral - fSum)/max(gSum(mag(f)), VSMALL));

@@ -41,9 +41,9 @@ Usage
     perCellBandwidth false;         // relative: D per cell from local d_p
     alphaMin         1e-12;         // U.<cloud> defined where eps_s > alphaMin
     packingLimit     0.64;          // reported: volume of eps_s above it
-    seeding          centroid;
-    smoothing        implicitEuler; // none|implicitEuler|crankNicolson|explicitEuler
-    implicitEulerCoeffs { nSteps 8; }
+    seeding          firstMoment;   // centroid (PCM) | firstMoment | gaussianKernel
+    smoothing        richardson;    // none|implicitEuler|richardson|crankNicolson|explicitEuler
+    richardsonCoeffs { nSteps 6; }
     laplacian        "Gauss linear uncorrected";
     solver           { solver PCG; preconditioner DIC; tolerance 1e-12; relTol 0; }
     \endverbatim
@@ -172,6 +172,7 @@ public:
             bool needF() const { return doF_; }
             bool dropOutside() const { return dropOutside_; }
             const smoothingModel& smoothing() const { return smoothing_(); }
+            const seedingModel& seeding() const { return seeding_(); }
 
             //- Output field names
             word alphaName() const { return "alpha." + cloudName_; }

@@ -17,6 +17,7 @@ License
 #include "IOField.H"
 #include "OSspecific.H"
 #include "mathematicalConstants.H"
+#include "clockTime.H"
 
 // * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
 
@@ -190,8 +191,12 @@ Foam::particleCloud::particleCloud
     droppedVolume_(0),
     hasU_(false),
     hasF_(false),
-    format_(IOstream::BINARY)
+    format_(IOstream::BINARY),
+    readTime_(0),
+    locateTime_(0)
 {
+    clockTime clock;
+
     // Every rank reads the whole cloud from the undecomposed case
     vectorField x;
     scalarField d;
@@ -229,9 +234,12 @@ Foam::particleCloud::particleCloud
         }
     }
 
+    readTime_ = clock.timeIncrement();
+
     // Locate: every particle is owned by exactly one cell on one rank
     boolList located;
     const labelList allCells(cellLocator(mesh).locate(x, located));
+    locateTime_ = clock.timeIncrement();
 
     DynamicList<label> outside;
     forAll(located, i)

@@ -92,6 +92,10 @@ class particleCloud
         //- Format of the position file (output files follow it)
         IOstream::streamFormat format_;
 
+        //- Wall time spent reading and locating [s]
+        scalar readTime_;
+        scalar locateTime_;
+
 
     // Private Member Functions
 
@@ -142,6 +146,8 @@ public:
 
         const word& name() const { return name_; }
         IOstream::streamFormat format() const { return format_; }
+        scalar readTime() const { return readTime_; }
+        scalar locateTime() const { return locateTime_; }
         const fileName& dir() const { return dir_; }
 
         //- Particles in the files (all ranks)

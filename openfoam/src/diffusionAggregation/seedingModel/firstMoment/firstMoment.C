@@ -13,6 +13,7 @@ License
 #include "firstMoment.H"
 #include "syncTools.H"
 #include "meshTools.H"
+#include "volFields.H"
 #include "addToRunTimeSelectionTable.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
@@ -117,13 +118,7 @@ Foam::seedingModels::firstMoment::firstMoment
             << "nIter must be >= 1, got " << nIter_ << exit(FatalIOError);
     }
 
-    const vectorField& C = mesh.cellCentres();
-    const labelUList& own = mesh.faceOwner();
-    forAll(nbrCentres_, bFacei)
-    {
-        nbrCentres_[bFacei] = C[own[mesh.nInternalFaces() + bFacei]];
-    }
-    syncTools::swapBoundaryCellPositions(mesh, nbrCentres_, nbrCentres_);
+    syncTools::swapBoundaryCellPositions(mesh, mesh.cellCentres(), nbrCentres_);
 }
 
 
@@ -214,7 +209,10 @@ void Foam::seedingModels::firstMoment::weights
     }
     if (sumW > 1)
     {
-        w /= sumW;
+        forAll(w, i)
+        {
+            w[i] /= sumW;
+        }
     }
 }
 

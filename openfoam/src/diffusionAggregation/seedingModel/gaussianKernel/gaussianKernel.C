@@ -13,6 +13,7 @@ License
 #include "gaussianKernel.H"
 #include "mathematicalConstants.H"
 #include "DynamicList.H"
+#include "volFields.H"
 #include "addToRunTimeSelectionTable.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //

@@ -20,7 +20,7 @@ Foam::autoPtr<Foam::seedingModel> Foam::seedingModel::New
     const fvMesh& mesh
 )
 {
-    const word modelType(dict.getOrDefault<word>("seeding", "centroid"));
+    const word modelType(dict.getOrDefault<word>("seeding", "firstMoment"));
 
     Info<< "Selecting seeding model " << modelType << endl;
 

@@ -62,25 +62,20 @@ Foam::label Foam::smoothingModels::crankNicolson::smooth
 ) const
 {
     const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, nSteps_/tau);
-    const dimensionedScalar half("half", dimless, 0.5);
 
     label nIter = 0;
     for (label step = 0; step < nSteps_; ++step)
     {
-        const volScalarField psi0("psi0", psi);
-        const volScalarField rhsField
+        const scalarField rhs
         (
-            "rhs",
-            rDeltaT*psi0 + half*fvcLaplacian(gammaf, psi0)
+            rDeltaT.value()*psi.primitiveField()
+          + 0.5*fvcLaplacian(gammaf, psi)().primitiveField()
         );
-        const scalarField& rhs = rhsField.primitiveField();
 
-        fvScalarMatrix eqn
-        (
-            fvm::Sp(rDeltaT, psi) - half*fvmLaplacian(gammaf, psi)
-         ==
-            rhsField
-        );
+        tmp<fvScalarMatrix> storage;
+        fvScalarMatrix& eqn =
+            implicitOperator(gammaf, psi, rDeltaT, 0.5, storage);
+        eqn.source() = rhs*mesh_.V().field();
 
         nIter += solveConservative
         (

@@ -48,6 +48,12 @@ Foam::smoothingModels::implicitEuler::implicitEuler
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
+bool Foam::smoothingModels::implicitEuler::monotone() const
+{
+    return matrixIsLinear();
+}
+
+
 Foam::label Foam::smoothingModels::implicitEuler::nSteps() const
 {
     return nSteps_;
@@ -66,15 +72,12 @@ Foam::label Foam::smoothingModels::implicitEuler::smooth
     label nIter = 0;
     for (label step = 0; step < nSteps_; ++step)
     {
-        const volScalarField psi0("psi0", psi);
-        const scalarField rhs(rDeltaT.value()*psi0.primitiveField());
+        const scalarField rhs(rDeltaT.value()*psi.primitiveField());
 
-        fvScalarMatrix eqn
-        (
-            fvm::Sp(rDeltaT, psi) - fvmLaplacian(gammaf, psi)
-         ==
-            rDeltaT*psi0
-        );
+        tmp<fvScalarMatrix> storage;
+        fvScalarMatrix& eqn =
+            implicitOperator(gammaf, psi, rDeltaT, 1.0, storage);
+        eqn.source() = rhs*mesh_.V().field();
 
         nIter += solveConservative
         (

@@ -77,6 +77,9 @@ public:
         //- Number of pseudo-time steps
         virtual label nSteps() const;
 
+        //- Positivity preserving with an M-matrix Laplacian
+        virtual bool monotone() const;
+
         //- Diffuse psi over tau; returns the linear-solver iterations
         virtual label smooth
         (

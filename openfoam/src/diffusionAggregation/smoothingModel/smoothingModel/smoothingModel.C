@@ -12,6 +12,7 @@ License
 
 #include "smoothingModel.H"
 #include "laplacianScheme.H"
+#include "fvmSup.H"
 #include "IStringStream.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
@@ -57,7 +58,10 @@ Foam::smoothingModel::smoothingModel
     (
         dict.getOrDefault<string>("laplacian", "Gauss linear uncorrected")
     ),
-    solverDict_(defaultSolverDict())
+    solverDict_(defaultSolverDict()),
+    reuseMatrix_(dict.getOrDefault<bool>("reuseMatrix", true)),
+    matrixPtr_(),
+    matrixPsi_(nullptr)
 {
     if (dict.found("solver"))
     {
@@ -134,6 +138,54 @@ Foam::label Foam::smoothingModel::solveConservative
     psi.correctBoundaryConditions();
 
     return perf.nIterations();
+}
+
+
+bool Foam::smoothingModel::matrixIsLinear() const
+{
+    IStringStream is(laplacian_);
+    wordList words;
+    while (is.good())
+    {
+        token tok(is);
+        if (tok.isWord()) words.append(tok.wordToken());
+        if (is.eof()) break;
+    }
+    return
+        words.size() == 3
+     && (words[2] == "uncorrected" || words[2] == "orthogonal");
+}
+
+
+Foam::fvScalarMatrix& Foam::smoothingModel::implicitOperator
+(
+    const surfaceScalarField& gammaf,
+    volScalarField& psi,
+    const dimensionedScalar& rDeltaT,
+    const scalar theta,
+    tmp<fvScalarMatrix>& storage
+) const
+{
+    const dimensionedScalar th("theta", dimless, theta);
+
+    if (reuseMatrix_ && matrixIsLinear())
+    {
+        if (!matrixPtr_.valid() || matrixPsi_ != &psi)
+        {
+            matrixPtr_.reset
+            (
+                new fvScalarMatrix
+                (
+                    fvm::Sp(rDeltaT, psi) - th*fvmLaplacian(gammaf, psi)
+                )
+            );
+            matrixPsi_ = &psi;
+        }
+        return matrixPtr_();
+    }
+
+    storage = fvm::Sp(rDeltaT, psi) - th*fvmLaplacian(gammaf, psi);
+    return storage.ref();
 }
 
 

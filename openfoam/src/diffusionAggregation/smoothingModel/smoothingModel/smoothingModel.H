@@ -89,6 +89,14 @@ protected:
         //- Linear solver controls
         dictionary solverDict_;
 
+        //- Assemble the implicit operator once and reuse it for every step
+        //  and component (only when the scheme has no explicit correction)
+        bool reuseMatrix_;
+
+        //- The cached operator, and the field it was built on
+        mutable autoPtr<fvScalarMatrix> matrixPtr_;
+        mutable const volScalarField* matrixPsi_;
+
 
     // Protected Member Functions
 
@@ -120,6 +128,22 @@ protected:
             const scalarField& rhs,
             const scalar rDeltaT,
             const scalar theta
+        ) const;
+
+        //- True if the Laplacian scheme has no explicit (non-orthogonal)
+        //  correction, so its matrix does not depend on the field
+        bool matrixIsLinear() const;
+
+        //- The implicit operator rDeltaT*V - laplacian, cached when
+        //  reuseMatrix and the scheme allow (call clearCache() when gammaf
+        //  or rDeltaT change)
+        fvScalarMatrix& implicitOperator
+        (
+            const surfaceScalarField& gammaf,
+            volScalarField& psi,
+            const dimensionedScalar& rDeltaT,
+            const scalar theta,
+            tmp<fvScalarMatrix>& storage
         ) const;
 
         //- Largest explicit step that keeps psi non-negative:
@@ -187,6 +211,18 @@ public:
 
         //- Number of pseudo-time steps (0 if not applicable)
         virtual label nSteps() const = 0;
+
+        //- True if the discrete scheme maps non-negative fields to
+        //  non-negative fields (negatives can then only come from the
+        //  linear-solver tolerance)
+        virtual bool monotone() const { return false; }
+
+        //- Forget the cached operator (the diffusivity changed)
+        void clearCache() const
+        {
+            matrixPtr_.clear();
+            matrixPsi_ = nullptr;
+        }
 
         //- Diffuse psi over the pseudo-time tau with face diffusivity
         //  gammaf; returns the linear-solver iterations spent

@@ -22,7 +22,7 @@ Foam::autoPtr<Foam::smoothingModel> Foam::smoothingModel::New
 {
     const word modelType
     (
-        dict.getOrDefault<word>("smoothing", "implicitEuler")
+        dict.getOrDefault<word>("smoothing", "richardson")
     );
 
     Info<< "Selecting smoothing model " << modelType << endl;

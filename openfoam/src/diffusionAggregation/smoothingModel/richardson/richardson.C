@@ -1,0 +1,153 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "richardson.H"
+#include "fvmSup.H"
+#include "addToRunTimeSelectionTable.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace smoothingModels
+{
+    defineTypeNameAndDebug(richardson, 0);
+    addToRunTimeSelectionTable(smoothingModel, richardson, dictionary);
+}
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::smoothingModels::richardson::richardson
+(
+    const dictionary& dict,
+    const fvMesh& mesh
+)
+:
+    smoothingModel(typeName, dict, mesh),
+    nSteps_(coeffs_.getOrDefault<label>("nSteps", 6)),
+    limit_(coeffs_.getOrDefault<bool>("limit", true))
+{
+    if (nSteps_ < 2 || nSteps_ % 2)
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "nSteps must be even and >= 2, got " << nSteps_
+            << exit(FatalIOError);
+    }
+}
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+Foam::label Foam::smoothingModels::richardson::euler
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau,
+    const label n
+) const
+{
+    const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, n/tau);
+
+    label nIter = 0;
+    for (label step = 0; step < n; ++step)
+    {
+        const volScalarField psi0("psi0", psi);
+        const scalarField rhs(rDeltaT.value()*psi0.primitiveField());
+
+        fvScalarMatrix eqn
+        (
+            fvm::Sp(rDeltaT, psi) - fvmLaplacian(gammaf, psi)
+         ==
+            rDeltaT*psi0
+        );
+
+        nIter += solveConservative
+        (
+            eqn, psi, gammaf, rhs, rDeltaT.value(), 1.0
+        );
+    }
+    return nIter;
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::label Foam::smoothingModels::richardson::nSteps() const
+{
+    return nSteps_ + nSteps_/2;
+}
+
+
+Foam::label Foam::smoothingModels::richardson::smooth
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    volScalarField coarse("richardson:coarse", psi);
+
+    label nIter = euler(coarse, gammaf, tau, nSteps_/2);
+    nIter += euler(psi, gammaf, tau, nSteps_);
+
+    scalarField& u = psi.primitiveFieldRef();
+    const scalarField c(u - coarse.primitiveField());
+
+    if (!limit_)
+    {
+        u += c;
+        psi.correctBoundaryConditions();
+        return nIter;
+    }
+
+    // Conservative positivity limiter
+    const scalarField& V = mesh_.V().field();
+    scalarField cl(c);
+    scalar excess = 0;      // mass left by limiting negative corrections
+    scalar positive = 0;    // mass of the positive corrections
+    forAll(u, i)
+    {
+        if (c[i] < 0)
+        {
+            const scalar uf = max(u[i], scalar(0));
+            if (uf + c[i] < 0)
+            {
+                cl[i] = -uf;
+                excess += (cl[i] - c[i])*V[i];
+            }
+        }
+        else
+        {
+            positive += c[i]*V[i];
+        }
+    }
+    reduce(excess, sumOp<scalar>());
+    reduce(positive, sumOp<scalar>());
+
+    if (excess > 0 && positive > 0)
+    {
+        const scalar f = max(scalar(0), 1 - excess/positive);
+        forAll(cl, i)
+        {
+            if (c[i] > 0) cl[i] *= f;
+        }
+    }
+    u += cl;
+    psi.correctBoundaryConditions();
+
+    return nIter;
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,57 @@
+"""The default configuration (firstMoment seeding + Richardson-extrapolated implicit Euler):
+exactly conservative, non-negative, uniform on a lattice, decomposition independent."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import diffagg
+
+from ._helpers import ALPHA, box_case, conservation, random_particles
+
+
+def _defaults(case) -> None:
+    diffagg.write_aggregate_dict(case, bandwidth=6)
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_defaults_conserve_and_stay_non_negative(tmp_path, nprocs: int) -> None:
+    case = box_case(tmp_path / "box", n=(12, 12, 12), lengths=(0.012,) * 3)
+    p = random_particles(600, 0.0, 0.012, 1e-3, seed=21)
+    diffagg.write_cloud(case, **p)
+    _defaults(case)
+    summary = diffagg.run_aggregate(case, nprocs=nprocs)
+    assert (summary["seeding"], summary["smoothing"]) == ("firstMoment", "richardson")
+    assert summary["nSteps"] == 9  # linear solves per component: 6 + 3
+    for name, err in conservation(case, p).items():
+        assert err <= 1e-12, name
+    alpha = diffagg.read_field(case, "0", ALPHA)
+    assert alpha.min() >= -1e-12 * alpha.max()
+
+
+def test_defaults_on_tets(tmp_path) -> None:
+    case = tmp_path / "tet"
+    diffagg.tet_mesh(case, lengths=(0.01, 0.01, 0.01), cell_size=0.0015)
+    p = random_particles(300, 0.0005, 0.0095, 1e-3, seed=22)
+    diffagg.write_cloud(case, **p)
+    _defaults(case)
+    diffagg.run_aggregate(case)
+    for name, err in conservation(case, p).items():
+        assert err <= 1e-12, name
+    alpha = diffagg.read_field(case, "0", ALPHA)
+    assert alpha.min() >= -1e-12 * alpha.max()
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_defaults_keep_a_lattice_uniform_at_walls(tmp_path, nprocs: int) -> None:
+    n = (8, 6, 5)
+    lengths = (0.008, 0.006, 0.005)
+    case = box_case(tmp_path / "lattice", n=n, lengths=lengths)
+    x, d = diffagg.lattice_cloud(n, 0.0008, lengths=lengths)
+    diffagg.write_cloud(case, x, d)
+    _defaults(case)
+    diffagg.run_aggregate(case, nprocs=nprocs)
+    alpha = diffagg.read_field(case, "0", ALPHA)
+    expected = np.pi / 6 * 0.0008**3 / 0.001**3
+    assert np.abs(alpha / expected - 1).max() <= 1e-12
