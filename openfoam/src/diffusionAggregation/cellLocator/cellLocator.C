@@ -13,6 +13,7 @@ License
 #include "cellLocator.H"
 #include "Pstream.H"
 #include "ops.H"
+#include "Random.H"
 
 // * * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * //
 
@@ -25,6 +26,27 @@ Foam::cellLocator::cellLocator(const polyMesh& mesh)
     localBb_.inflate(1e-6);
     localBb_.min() -= vector::uniform(4*h_);
     localBb_.max() += vector::uniform(4*h_);
+
+    if (mesh.nCells())
+    {
+        Random rndGen(261782);
+        treeBoundBox overallBb(mesh.points());
+        overallBb = overallBb.extend(rndGen, 1e-4);
+        overallBb.min() -= point::uniform(ROOTVSMALL);
+        overallBb.max() += point::uniform(ROOTVSMALL);
+
+        tree_.reset
+        (
+            new indexedOctree<treeDataCell>
+            (
+                treeDataCell(true, mesh, polyMesh::FACE_PLANES),
+                overallBb,
+                10,     // maxLevel
+                10,     // leafsize
+                3.0     // duplicity
+            )
+        );
+    }
 }
 
 
@@ -75,9 +97,16 @@ Foam::labelList Foam::cellLocator::locate
         {
             const point p(points[todo[i]] + nudge);
 
-            if (localBb_.contains(p))
+            if (tree_.valid() && localBb_.contains(p))
             {
-                candidate[i] = mesh_.findCell(p, polyMesh::CELL_TETS);
+                // Face planes first: cheap, and for a point inside all the
+                // inner half-spaces of a cell's faces, certain (that is
+                // the cell's kernel).  Otherwise the tet decomposition.
+                candidate[i] = tree_->findInside(p);
+                if (candidate[i] < 0)
+                {
+                    candidate[i] = mesh_.findCell(p, polyMesh::CELL_TETS);
+                }
                 if (candidate[i] >= 0)
                 {
                     owner[i] = myProc;

@@ -17,8 +17,9 @@ Class
     Foam::cellLocator
 
 Description
-    Finds the owner cell of points with the mesh's octree (polyMesh::cellTree,
-    tet decomposition), with a deterministic tie-break that does not depend
+    Finds the owner cell of points with an octree of the cells (face-plane
+    test, then polyMesh's tet-decomposition search for the points it does
+    not place), with a deterministic tie-break that does not depend
     on the decomposition: a point on a face, edge or vertex (including
     processor faces and walls) is owned by exactly one cell on exactly one
     processor.
@@ -41,6 +42,8 @@ SourceFiles
 
 #include "polyMesh.H"
 #include "boundBox.H"
+#include "indexedOctree.H"
+#include "treeDataCell.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -63,6 +66,11 @@ class cellLocator
 
         //- Local mesh bounds, grown by a few nudges
         boundBox localBb_;
+
+        //- Octree of the cells with cached bounding boxes and the face-plane
+        //  inside test; points it does not place go to polyMesh's
+        //  tet-decomposition search (non-convex cells, warped faces)
+        autoPtr<indexedOctree<treeDataCell>> tree_;
 
 
 public:
