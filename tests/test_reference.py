@@ -11,8 +11,9 @@ from scipy.ndimage import gaussian_filter
 from diffagg import reference as R
 
 
-def _brute_density(y: np.ndarray, x: np.ndarray, w: np.ndarray, sigma: float,
-                   length: np.ndarray, images: int = 6) -> np.ndarray:
+def _brute_density(
+    y: np.ndarray, x: np.ndarray, w: np.ndarray, sigma: float, length: np.ndarray, images: int = 6
+) -> np.ndarray:
     """Neumann solution on [0, L]^3 by explicit enumeration of all reflected images."""
     out = np.zeros(len(y))
     rng = range(-images, images + 1)
@@ -98,7 +99,7 @@ def test_cell_average_on_tets_matches_separable_formula() -> None:
             tets.append(o + np.array(p) / n)
             tet_cell.append(cell)
     del corner
-    func = lambda pts: R.gaussian_density(pts, x, w, b, ((0, 0, 0), (1, 1, 1)))  # noqa: E731
+    func = lambda pts: R.gaussian_density(pts, x, w, b, ((0, 0, 0), (1, 1, 1)))
     avg4, vol = R.cell_average(np.array(tets), np.array(tet_cell), n**3, func, order=5)
     assert np.allclose(vol, 1 / n**3, rtol=1e-12)
     assert np.abs(avg4 - exact).max() <= 1e-6 * exact.max()
@@ -204,8 +205,10 @@ def test_fv_implicit_euler_is_first_order_in_steps() -> None:
     rho = np.zeros((24, 24, 1))
     rho[5, 7, 0] = rho[15, 12, 0] = 1.0
     exact = R.fv_diffusion(rho, edges, 0.25, "exact", boundary=bd)
-    errs = [R.l2_error(R.fv_diffusion(rho, edges, 0.25, "implicitEuler", n, bd), exact)
-            for n in (4, 8, 16)]
+    errs = [
+        R.l2_error(R.fv_diffusion(rho, edges, 0.25, "implicitEuler", n, bd), exact)
+        for n in (4, 8, 16)
+    ]
     rates = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all(np.abs(rates - 1) < 0.15), rates
     rich = R.l2_error(R.fv_diffusion(rho, edges, 0.25, "richardson", 8, bd), exact)

@@ -16,15 +16,15 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-import diffagg  # noqa: E402
-from diffagg import reference as R  # noqa: E402
+import diffagg
+from diffagg import reference as R
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "case2-cartesian"))
-from study import run, write_table  # noqa: E402
+from study import run, write_table
 
 RUN, OUT = HERE / "run", HERE / "results"
 DP, B = 1e-3, 6.0
@@ -34,7 +34,7 @@ X2 = np.array([[12.2, 14.7], [20.1, 20.6], [26.4, 11.3], [9.5, 30.2], [31.7, 33.
 
 
 def case1d(h: float) -> Path:
-    n = int(round(60 / h))
+    n = round(60 / h)
     case = RUN / f"1d-dx{h:g}"
     shutil.rmtree(case, ignore_errors=True)
     diffagg.box_mesh(case, n=(n, 1, 1), lengths=(60 * DP, DP, DP), empty_axes=("y", "z"))
@@ -59,8 +59,12 @@ def main() -> None:
     steps = [1, 2, 4, 8, 16, 32, 64]
     curves = {}
     for n in steps:
-        a, s, _ = run(case, seeding="firstMoment", smoothing="implicitEuler",
-                      implicitEulerCoeffs={"nSteps": n})
+        a, _s, _ = run(
+            case,
+            seeding="firstMoment",
+            smoothing="implicitEuler",
+            implicitEulerCoeffs={"nSteps": n},
+        )
         rows_n.append({"dimension": "1D", "N": n, "L2 error %": 100 * R.l2_error(a, ref, V)})
         curves[n] = a
     pcm, _, _ = run(case, smoothing="none")
@@ -71,8 +75,9 @@ def main() -> None:
         c = case1d(h)
         Vh, eh = diffagg.cell_volumes(c), R.box_edges(c)
         refh = R.to_cells(R.gaussian_cell_average(X1, vp, B * DP, eh, BD1))
-        a, _, _ = run(c, seeding="firstMoment", smoothing="richardson",
-                      richardsonCoeffs={"nSteps": 64})
+        a, _, _ = run(
+            c, seeding="firstMoment", smoothing="richardson", richardsonCoeffs={"nSteps": 64}
+        )
         rows_h.append({"dimension": "1D", "dx/dp": h, "L2 error %": 100 * R.l2_error(a, refh, Vh)})
 
     # 2D: 40 x 40 d_p, dx = d_p/2
@@ -85,21 +90,24 @@ def main() -> None:
     vp2 = np.full(len(X2), np.pi / 6 * DP**3)
     ref2 = R.to_cells(R.gaussian_cell_average(x2, vp2, B * DP, e2, BD2))
     for n in steps:
-        a2, _, _ = run(c2, seeding="firstMoment", smoothing="implicitEuler",
-                       implicitEulerCoeffs={"nSteps": n})
+        a2, _, _ = run(
+            c2, seeding="firstMoment", smoothing="implicitEuler", implicitEulerCoeffs={"nSteps": n}
+        )
         rows_n.append({"dimension": "2D", "N": n, "L2 error %": 100 * R.l2_error(a2, ref2, V2)})
-    best2, _, _ = run(c2, seeding="firstMoment", smoothing="richardson",
-                      richardsonCoeffs={"nSteps": 6})
+    best2, _, _ = run(
+        c2, seeding="firstMoment", smoothing="richardson", richardsonCoeffs={"nSteps": 6}
+    )
     for h in sizes:
-        n = int(round(40 / h))
+        n = round(40 / h)
         c = RUN / f"2d-dx{h:g}"
         shutil.rmtree(c, ignore_errors=True)
         diffagg.box_mesh(c, n=(n, n, 1), lengths=(40 * DP, 40 * DP, DP), empty_axes=("z",))
         diffagg.write_cloud(c, x2, DP)
         Vh, eh = diffagg.cell_volumes(c), R.box_edges(c)
         refh = R.to_cells(R.gaussian_cell_average(x2, vp2, B * DP, eh, BD2))
-        a, _, _ = run(c, seeding="firstMoment", smoothing="richardson",
-                      richardsonCoeffs={"nSteps": 64})
+        a, _, _ = run(
+            c, seeding="firstMoment", smoothing="richardson", richardsonCoeffs={"nSteps": 64}
+        )
         rows_h.append({"dimension": "2D", "dx/dp": h, "L2 error %": 100 * R.l2_error(a, refh, Vh)})
 
     orders = {}
@@ -112,10 +120,18 @@ def main() -> None:
     # figures
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
     for dim in ("1D", "2D"):
-        ax[0].loglog(steps, [r["L2 error %"] for r in rows_n if r["dimension"] == dim], "o-",
-                     label=f"{dim}, implicit Euler (order {orders[f'{dim} order in 1/N (N=8..64)']:.2f})")
-        ax[1].loglog(sizes, [r["L2 error %"] for r in rows_h if r["dimension"] == dim], "s-",
-                     label=f"{dim}, firstMoment + richardson N=64 (order {orders[f'{dim} order in dx']:.2f})")
+        ax[0].loglog(
+            steps,
+            [r["L2 error %"] for r in rows_n if r["dimension"] == dim],
+            "o-",
+            label=f"{dim}, implicit Euler (order {orders[f'{dim} order in 1/N (N=8..64)']:.2f})",
+        )
+        ax[1].loglog(
+            sizes,
+            [r["L2 error %"] for r in rows_h if r["dimension"] == dim],
+            "s-",
+            label=f"{dim}, firstMoment + richardson N=64 (order {orders[f'{dim} order in dx']:.2f})",
+        )
     ax[0].loglog(steps, 20 / np.array(steps), "k--", lw=0.8, label="slope -1")
     ax[1].loglog(sizes, 0.05 * np.array(sizes) ** 2, "k:", lw=0.8, label="slope 2")
     ax[0].set_xlabel("implicit Euler steps N")
@@ -144,22 +160,35 @@ def main() -> None:
     plt.close(fig)
 
     fig, ax = plt.subplots(1, 3, figsize=(13, 4))
-    for a_, f, t in zip(ax, (ref2, best2, best2 - ref2),
-                        ("exact Gaussian kernel", "diffusion: firstMoment + richardson N=6",
-                         "difference")):
-        im = a_.imshow(f.reshape(80, 80, order="F").T, origin="lower", extent=(0, 40, 0, 40),
-                       cmap="RdBu_r" if t == "difference" else "viridis")
+    for a_, f, t in zip(
+        ax,
+        (ref2, best2, best2 - ref2),
+        ("exact Gaussian kernel", "diffusion: firstMoment + richardson N=6", "difference"),
+    ):
+        im = a_.imshow(
+            f.reshape(80, 80, order="F").T,
+            origin="lower",
+            extent=(0, 40, 0, 40),
+            cmap="RdBu_r" if t == "difference" else "viridis",
+        )
         a_.set_title(t, fontsize=9)
         fig.colorbar(im, ax=a_, shrink=0.8)
-    fig.suptitle(f"Case 1, 2D, 5 particles: L2 difference {100 * R.l2_error(best2, ref2, V2):.2f} %")
+    fig.suptitle(
+        f"Case 1, 2D, 5 particles: L2 difference {100 * R.l2_error(best2, ref2, V2):.2f} %"
+    )
     fig.savefig(OUT / "kernel-vs-diffusion-2d.png", dpi=110)
     plt.close(fig)
 
     t1 = write_table(rows_n, "error-vs-N", "Error vs implicit Euler steps N", out=OUT)
-    t2 = write_table(rows_h, "error-vs-dx", "Error vs cell size (firstMoment + richardson N=64)",
-                     out=OUT)
-    t3 = write_table([{"quantity": k, "value": v} for k, v in orders.items()], "orders",
-                     "Observed convergence orders", out=OUT)
+    t2 = write_table(
+        rows_h, "error-vs-dx", "Error vs cell size (firstMoment + richardson N=64)", out=OUT
+    )
+    t3 = write_table(
+        [{"quantity": k, "value": v} for k, v in orders.items()],
+        "orders",
+        "Observed convergence orders",
+        out=OUT,
+    )
     (OUT / "table.md").write_text(t3 + "\n" + t1 + "\n" + t2)
     print(t3 + "\n" + t1 + "\n" + t2)
 

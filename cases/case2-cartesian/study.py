@@ -16,11 +16,11 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-import diffagg  # noqa: E402
-from diffagg import reference as R  # noqa: E402
+import diffagg
+from diffagg import reference as R
 
 HERE = Path(__file__).resolve().parent
 RUN, OUT = HERE / "run", HERE / "results"
@@ -51,13 +51,22 @@ def cloud(pattern: str) -> tuple[np.ndarray, np.ndarray]:
 METHODS = {
     # name: (dictionary entries for the utility, or None for numpy-only), solves per field
     "PCM": ({"smoothing": "none"}, 0),
-    "kernel (C++ gaussianKernel)": ({"seeding": "gaussianKernel", "smoothing": "none",
-                                     "gaussianKernelCoeffs": {"bandwidth": B * DP}}, 0),
-    "diffusion: PCM + implicit Euler N=8": ({"smoothing": "implicitEuler",
-                                             "implicitEulerCoeffs": {"nSteps": 8}}, 8),
-    "diffusion: firstMoment + richardson N=6": ({"seeding": "firstMoment",
-                                                 "smoothing": "richardson",
-                                                 "richardsonCoeffs": {"nSteps": 6}}, 9),
+    "kernel (C++ gaussianKernel)": (
+        {
+            "seeding": "gaussianKernel",
+            "smoothing": "none",
+            "gaussianKernelCoeffs": {"bandwidth": B * DP},
+        },
+        0,
+    ),
+    "diffusion: PCM + implicit Euler N=8": (
+        {"smoothing": "implicitEuler", "implicitEulerCoeffs": {"nSteps": 8}},
+        8,
+    ),
+    "diffusion: firstMoment + richardson N=6": (
+        {"seeding": "firstMoment", "smoothing": "richardson", "richardsonCoeffs": {"nSteps": 6}},
+        9,
+    ),
 }
 
 
@@ -68,7 +77,7 @@ def study_cell_sizes() -> list[dict[str, Any]]:
         x, d = cloud(pattern)
         vp = np.pi / 6 * d**3
         for h in (4.0, 2.0, 1.0, 0.5):
-            n = int(round(NBOX / h))
+            n = round(NBOX / h)
             case = RUN / f"{pattern}-dx{h:g}"
             shutil.rmtree(case, ignore_errors=True)
             diffagg.box_mesh(case, n=(n, n, 1), lengths=(L, L, DP), empty_axes=("z",))
@@ -87,12 +96,18 @@ def study_cell_sizes() -> list[dict[str, Any]]:
             tg = R.to_cells(R.two_grid_method(x, d, edges, coarse_size=3 * DP, boundary=BD))
             results["two-grid (3 d_p particle grid)"] = (tg, 0, time.perf_counter() - t)
             for name, (a, solves, t) in results.items():
-                rows.append({
-                    "pattern": pattern, "dx/dp": h, "method": name,
-                    "L2 error %": 100 * R.l2_error(a, ref, V),
-                    "conservation": abs(a @ V - vp.sum()) / vp.sum(),
-                    "min/max": a.min() / a.max(), "solves": solves, "seconds": t,
-                })
+                rows.append(
+                    {
+                        "pattern": pattern,
+                        "dx/dp": h,
+                        "method": name,
+                        "L2 error %": 100 * R.l2_error(a, ref, V),
+                        "conservation": abs(a @ V - vp.sum()) / vp.sum(),
+                        "min/max": a.min() / a.max(),
+                        "solves": solves,
+                        "seconds": t,
+                    }
+                )
             if pattern == "random" and h == 0.5:
                 fields = {"exact Gaussian": ref, **{k: v[0] for k, v in results.items()}}
                 shape = (n, n)
@@ -101,14 +116,25 @@ def study_cell_sizes() -> list[dict[str, Any]]:
 
 
 def plot_fields(fields: dict[str, np.ndarray], shape: tuple[int, int]) -> None:
-    names = ["exact Gaussian", "PCM", "analytical (exact overlap)",
-             "two-grid (3 d_p particle grid)", "kernel (C++ gaussianKernel)",
-             "diffusion: firstMoment + richardson N=6"]
+    names = [
+        "exact Gaussian",
+        "PCM",
+        "analytical (exact overlap)",
+        "two-grid (3 d_p particle grid)",
+        "kernel (C++ gaussianKernel)",
+        "diffusion: firstMoment + richardson N=6",
+    ]
     vmax = fields["exact Gaussian"].max()
     fig, axes = plt.subplots(2, 3, figsize=(12, 8))
     for ax, name in zip(axes.ravel(), names):
-        im = ax.imshow(fields[name].reshape(shape, order="F").T, origin="lower",
-                       extent=(0, NBOX, 0, NBOX), vmin=0, vmax=1.2 * vmax, cmap="viridis")
+        im = ax.imshow(
+            fields[name].reshape(shape, order="F").T,
+            origin="lower",
+            extent=(0, NBOX, 0, NBOX),
+            vmin=0,
+            vmax=1.2 * vmax,
+            cmap="viridis",
+        )
         ax.set_title(name, fontsize=9)
         ax.set_xlabel("x / d_p")
     fig.colorbar(im, ax=axes, shrink=0.6, label="eps_s")
@@ -128,10 +154,16 @@ def study_method_table() -> list[dict[str, Any]]:
     rows = []
 
     def add(name: str, a: np.ndarray, solves: Any, t: float | None = None) -> None:
-        rows.append({"method": name, "solves": solves, "L2 error %": 100 * R.l2_error(a, ref, V),
-                     "min/max": a.min() / a.max(),
-                     "conservation": abs(a @ V - vp.sum()) / vp.sum(),
-                     "seconds": t if t is not None else float("nan")})
+        rows.append(
+            {
+                "method": name,
+                "solves": solves,
+                "L2 error %": 100 * R.l2_error(a, ref, V),
+                "min/max": a.min() / a.max(),
+                "conservation": abs(a @ V - vp.sum()) / vp.sum(),
+                "seconds": t if t is not None else float("nan"),
+            }
+        )
 
     a, _, t = run(case, smoothing="none")
     add("PCM alone", a, 0, t)
@@ -149,14 +181,19 @@ def study_method_table() -> list[dict[str, Any]]:
     ffloor = R.gaussian_cell_average(centres, R.to_cells(fm) * V, B * DP, edges, BD)
     add("exact Gaussian of the firstMoment field", R.to_cells(ffloor), "-")
     for n in (8, 10):
-        a, _, t = run(case, seeding="firstMoment", smoothing="implicitEuler",
-                      implicitEulerCoeffs={"nSteps": n})
+        a, _, t = run(
+            case,
+            seeding="firstMoment",
+            smoothing="implicitEuler",
+            implicitEulerCoeffs={"nSteps": n},
+        )
         add(f"firstMoment + implicit Euler N={n}", a, n, t)
     for n in (4, 6, 8):
         a, _, t = run(case, smoothing="richardson", richardsonCoeffs={"nSteps": n})
         add(f"PCM + richardson N={n}", a, n + n // 2, t)
-        a, _, t = run(case, seeding="firstMoment", smoothing="richardson",
-                      richardsonCoeffs={"nSteps": n})
+        a, _, t = run(
+            case, seeding="firstMoment", smoothing="richardson", richardsonCoeffs={"nSteps": n}
+        )
         add(f"firstMoment + richardson N={n} (N/2 + N steps)", a, n + n // 2, t)
     return rows
 
@@ -174,8 +211,7 @@ def write_table(rows: list[dict[str, Any]], stem: str, title: str, out: Path = O
             return f"{v:.3g}" if abs(v) >= 1e-3 or v == 0 else f"{v:.1e}"
         return str(v)
 
-    lines = [f"### {title}", "", "| " + " | ".join(keys) + " |",
-             "|" + "---|" * len(keys)]
+    lines = [f"### {title}", "", "| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
     return "\n".join(lines) + "\n"
 
@@ -204,8 +240,11 @@ def main() -> None:
     rows = study_cell_sizes()
     plot_errors(rows)
     text = write_table(rows, "error-vs-dx", "Error against the exact Gaussian, per cell size")
-    table = write_table(study_method_table(), "method-table",
-                        "dx = d_p, b = 6 d_p, 2000 random particles (METHOD.md's scene)")
+    table = write_table(
+        study_method_table(),
+        "method-table",
+        "dx = d_p, b = 6 d_p, 2000 random particles (METHOD.md's scene)",
+    )
     (OUT / "table.md").write_text(table + "\n" + text)
     print(table + "\n" + text)
 

@@ -21,19 +21,28 @@ from diffagg import reference as R
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "case2-cartesian"))
-from study import run, write_table  # noqa: E402
+from study import run, write_table
 
 RUN, OUT = HERE / "run", HERE / "results"
 DP, B = 1e-3, 6.0
 MODELS = {
     "PCM + implicitEuler N=8": {"smoothing": "implicitEuler", "implicitEulerCoeffs": {"nSteps": 8}},
-    "firstMoment + implicitEuler N=8": {"seeding": "firstMoment", "smoothing": "implicitEuler",
-                                        "implicitEulerCoeffs": {"nSteps": 8}},
-    "firstMoment + richardson N=6": {"seeding": "firstMoment", "smoothing": "richardson",
-                                     "richardsonCoeffs": {"nSteps": 6}},
+    "firstMoment + implicitEuler N=8": {
+        "seeding": "firstMoment",
+        "smoothing": "implicitEuler",
+        "implicitEulerCoeffs": {"nSteps": 8},
+    },
+    "firstMoment + richardson N=6": {
+        "seeding": "firstMoment",
+        "smoothing": "richardson",
+        "richardsonCoeffs": {"nSteps": 6},
+    },
     "firstMoment + richardson N=6, corrected": {
-        "seeding": "firstMoment", "smoothing": "richardson", "richardsonCoeffs": {"nSteps": 6},
-        "laplacian": '"Gauss linear corrected"'},
+        "seeding": "firstMoment",
+        "smoothing": "richardson",
+        "richardsonCoeffs": {"nSteps": 6},
+        "laplacian": '"Gauss linear corrected"',
+    },
 }
 
 
@@ -45,8 +54,13 @@ def graded(case: Path) -> tuple[float, float]:
     for _ in range(200):  # ratio q with first * (q^n - 1)/(q - 1) = ly
         q = (lo + hi) / 2
         lo, hi = (q, hi) if first * (q**n - 1) / (q - 1) < ly else (lo, q)
-    diffagg.box_mesh(case, n=(32, n, 1), lengths=(32 * DP, ly, DP), empty_axes=("z",),
-                     grading=(1, q ** (n - 1), 1))
+    diffagg.box_mesh(
+        case,
+        n=(32, n, 1),
+        lengths=(32 * DP, ly, DP),
+        empty_axes=("z",),
+        grading=(1, q ** (n - 1), 1),
+    )
     return 32 * DP, ly
 
 
@@ -57,8 +71,9 @@ def scene(name: str) -> tuple[Path, tuple[np.ndarray, np.ndarray], Any]:
         lx, ly = graded(case)
         box, bd, n = ((0, 0, 0), (lx, ly, DP)), ("wall", "wall", "empty"), 400
     elif name == "triangle prisms":
-        diffagg.triangle_prism_mesh(case, lengths=(24 * DP, 24 * DP), cell_size=1.5 * DP,
-                                    thickness=DP)
+        diffagg.triangle_prism_mesh(
+            case, lengths=(24 * DP, 24 * DP), cell_size=1.5 * DP, thickness=DP
+        )
         box, bd, n = ((0, 0, 0), (24 * DP, 24 * DP, DP)), ("wall", "wall", "empty"), 150
     else:
         diffagg.tet_mesh(case, lengths=(12 * DP,) * 3, cell_size=2.0 * DP)
@@ -70,13 +85,15 @@ def scene(name: str) -> tuple[Path, tuple[np.ndarray, np.ndarray], Any]:
     return case, (x, d), (box, bd)
 
 
-def reference(case: Path, x: np.ndarray, vp: np.ndarray, box: Any, bd: Any,
-              order: int = 3) -> np.ndarray:
+def reference(
+    case: Path, x: np.ndarray, vp: np.ndarray, box: Any, bd: Any, order: int = 3
+) -> np.ndarray:
     if case.name == "graded":
         return R.to_cells(R.gaussian_cell_average(x, vp, B * DP, R.box_edges(case), bd))
     tets, tet_cell, n_cells = R.cell_tets(*R.read_poly_mesh(case))
-    func = partial(R.gaussian_density, positions=x, weights=vp, bandwidth=B * DP, box=box,
-                   boundary=bd)
+    func = partial(
+        R.gaussian_density, positions=x, weights=vp, bandwidth=B * DP, box=box, boundary=bd
+    )
     avg, _ = R.cell_average(tets, tet_cell, n_cells, func, order=order)
     return avg
 
@@ -95,17 +112,22 @@ def main() -> None:
             ref4 = reference(case, x, vp, box, bd, order=4)
             check = f"{np.abs(ref4 - ref).max() / ref4.max():.1e}"
         for label, entries in MODELS.items():
-            a, summary, t = run(case, **entries)
-            rows.append({
-                "mesh": name, "cells": V.size, "model": label,
-                "L2 error %": 100 * R.l2_error(a, ref, V),
-                "conservation": abs(a @ V - vp.sum()) / vp.sum(),
-                "min/max": a.min() / a.max(),
-                "negative cells": summary["fields"]["alpha.particles"]["negative"]["cells"],
-                "quadrature order 3 vs 4": check,
-            })
-    table = write_table(rows, "unstructured", "Stretched and unstructured meshes, b = 6 d_p",
-                        out=OUT)
+            a, summary, _t = run(case, **entries)
+            rows.append(
+                {
+                    "mesh": name,
+                    "cells": V.size,
+                    "model": label,
+                    "L2 error %": 100 * R.l2_error(a, ref, V),
+                    "conservation": abs(a @ V - vp.sum()) / vp.sum(),
+                    "min/max": a.min() / a.max(),
+                    "negative cells": summary["fields"]["alpha.particles"]["negative"]["cells"],
+                    "quadrature order 3 vs 4": check,
+                }
+            )
+    table = write_table(
+        rows, "unstructured", "Stretched and unstructured meshes, b = 6 d_p", out=OUT
+    )
     (OUT / "table.md").write_text(table)
     print(table)
 

@@ -40,7 +40,9 @@ def u_fluid(x: np.ndarray) -> np.ndarray:
 
 def setup() -> None:
     centres = diffagg.cell_centres(CASE)
-    diffagg.write_vol_field(CASE / "0" / "U.air", u_fluid(centres), dimensions=(0, 1, -1, 0, 0, 0, 0))
+    diffagg.write_vol_field(
+        CASE / "0" / "U.air", u_fluid(centres), dimensions=(0, 1, -1, 0, 0, 0, 0)
+    )
     x, d = diffagg.random_cloud(N_P, ((0, 0, 0), (L, L, L)), D_P, seed=42)
     # Every tenth particle sits on the line y = z = 5.5 mm (through cell centres)
     x[::10, 1:] = Y_LINE
@@ -101,7 +103,10 @@ def report() -> None:
         ("Σ_p f_p·u_f@p", f"{lhs:.15e}"),
         ("−Σ_c F_c·u_c V_c", f"{rhs:.15e}"),
         ("adjoint identity error (relative)", f"{adj_err:.2e}"),
-        ("utility's own adjoint check", f"{summary['sampled']['U.air']['adjoint']['relativeDifference']:.2e}"),
+        (
+            "utility's own adjoint check",
+            f"{summary['sampled']['U.air']['adjoint']['relativeDifference']:.2e}",
+        ),
     ]
     text = ["# Drag round trip: results", "", "| quantity | value |", "|---|---|"]
     text += [f"| {k} | {v} |" for k, v in rows]

@@ -21,15 +21,18 @@ from diffagg import reference as R
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "case2-cartesian"))
-from study import run, write_table  # noqa: E402
+from study import run, write_table
 
 RUN, OUT = HERE / "run", HERE / "results"
 DP, B = 1e-3, 6.0
 MODELS = {
     "explicitEuler (automatic steps)": {"smoothing": "explicitEuler"},
     "implicitEuler N=8": {"smoothing": "implicitEuler", "implicitEulerCoeffs": {"nSteps": 8}},
-    "firstMoment + richardson N=6": {"seeding": "firstMoment", "smoothing": "richardson",
-                                     "richardsonCoeffs": {"nSteps": 6}},
+    "firstMoment + richardson N=6": {
+        "seeding": "firstMoment",
+        "smoothing": "richardson",
+        "richardsonCoeffs": {"nSteps": 6},
+    },
 }
 
 
@@ -57,17 +60,22 @@ def main() -> None:
             log = (case / "log.diffusionAggregate").read_text()
             found = re.findall(r"(\d+) (?:explicit )?(?:sub-?)?steps", log)
             steps = s.get("nSteps") or (int(found[-1]) if found else limit)
-            rows.append({
-                "dimension": dim, "cells": V.size, "method": name,
-                "stability limit N": limit if "explicit" in name else "-",
-                "steps or solves": steps,
-                "solver iterations": s["fields"]["alpha.particles"]["iterations"],
-                "smoothing seconds": s["timing"]["smooth"],
-                "L2 error %": 100 * R.l2_error(a, ref, V),
-                "min/max": a.min() / a.max(),
-            })
-    table = write_table(rows, "explicit-cost", "Explicit vs implicit stepping, b = 6 d_p, "
-                        "dx = d_p", out=OUT)
+            rows.append(
+                {
+                    "dimension": dim,
+                    "cells": V.size,
+                    "method": name,
+                    "stability limit N": limit if "explicit" in name else "-",
+                    "steps or solves": steps,
+                    "solver iterations": s["fields"]["alpha.particles"]["iterations"],
+                    "smoothing seconds": s["timing"]["smooth"],
+                    "L2 error %": 100 * R.l2_error(a, ref, V),
+                    "min/max": a.min() / a.max(),
+                }
+            )
+    table = write_table(
+        rows, "explicit-cost", "Explicit vs implicit stepping, b = 6 d_p, dx = d_p", out=OUT
+    )
     (OUT / "table.md").write_text(table)
     print(table)
 

@@ -1,7 +1,8 @@
 """diffagg: diffusion-based aggregation between particle clouds and OpenFOAM meshes.
 
 The Python half of the toolkit: fast OpenFOAM field and cloud I/O, case set-up, test scenes,
-and a runner for the ``diffusionAggregate`` utility (serial or MPI-parallel).
+DEM-data import (:mod:`diffagg.formats`), a runner for the ``diffusionAggregate`` utility
+(serial or MPI-parallel), checks, and figures (:mod:`diffagg.plot`, imported on demand).
 """
 
 from ._case import (
@@ -13,6 +14,17 @@ from ._case import (
     write_dictionary,
     write_fv_schemes,
     write_fv_solution,
+)
+from ._checks import (
+    CheckResult,
+    check_boundedness,
+    check_conservation,
+    check_lattice_uniformity,
+    check_mesh_quality,
+    check_positivity,
+    check_serial_parallel,
+    compare_fields,
+    run_checks,
 )
 from ._cloud import Cloud, cloud_path, read_cloud, read_particle_field, write_cloud
 from ._env import apply_foam_environment, env_file, foam_environment
@@ -37,55 +49,99 @@ from ._runner import (
     run_application,
 )
 from ._scenes import (
+    CLOUDS,
+    MESHES,
+    Scene,
     box_mesh,
     check_mesh,
+    clustered_cloud,
+    diameter_distribution,
+    grading_for_aspect,
     lattice_cloud,
+    make_scene,
+    mesh_cell_count,
+    particle_vectors,
+    plug_cloud,
+    poly_dual_mesh,
+    polydisperse_cloud,
     random_cloud,
     tet_mesh,
     triangle_prism_mesh,
+    wall_cloud,
 )
+from .formats import Snapshot, available_formats, import_dem, register_format
+from .formats import read as read_dem
+from .formats import write as write_dem
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CLOUDS",
+    "MESHES",
+    "CheckResult",
     "Cloud",
     "ConfigError",
     "DiffaggError",
     "FoamError",
     "ReadError",
+    "Scene",
+    "Snapshot",
     "WriteError",
     "__version__",
     "apply_foam_environment",
+    "available_formats",
     "box_mesh",
     "cell_centres",
     "cell_volumes",
+    "check_boundedness",
+    "check_conservation",
+    "check_lattice_uniformity",
     "check_mesh",
+    "check_mesh_quality",
+    "check_positivity",
+    "check_serial_parallel",
     "cloud_path",
+    "clustered_cloud",
+    "compare_fields",
     "decomposition_settings",
+    "diameter_distribution",
     "ensure_decompose_par_dict",
     "env_file",
     "foam_environment",
     "format_entries",
+    "grading_for_aspect",
+    "import_dem",
     "lattice_cloud",
+    "make_scene",
+    "mesh_cell_count",
     "output_fields",
+    "particle_vectors",
+    "plug_cloud",
+    "poly_dual_mesh",
+    "polydisperse_cloud",
     "random_cloud",
     "read_boundary",
     "read_cloud",
+    "read_dem",
     "read_field",
     "read_field_list",
     "read_header",
     "read_particle_field",
     "read_summary",
     "read_vol_field",
+    "register_format",
     "run_aggregate",
     "run_application",
+    "run_checks",
     "tet_mesh",
     "triangle_prism_mesh",
+    "wall_cloud",
     "write_aggregate_dict",
     "write_boundary",
     "write_cloud",
     "write_control_dict",
     "write_decompose_par_dict",
+    "write_dem",
     "write_dictionary",
     "write_field_list",
     "write_fv_schemes",

@@ -244,6 +244,8 @@ def run_aggregate(
         The summary the utility wrote (``postProcessing/diffusionAggregate/<time>/summary.json``).
     """
     case = Path(case)
+    if not (case / "system").is_dir():
+        raise FoamError(UTILITY, None, f"case folder {case} does not exist (or has no system/)")
     time_args = ["-time", str(time)] if time is not None else []
     if nprocs <= 1:
         run_application(case, UTILITY, time_args)

@@ -1,4 +1,9 @@
-"""Command line: ``diffagg run`` and ``diffagg demo``."""
+"""diffagg: diffusion-based aggregation of DEM particles on OpenFOAM meshes.
+
+Subcommands: ``scene`` (make a mesh and a cloud), ``import`` (DEM data into a case), ``run``
+(diffusionAggregate serial or parallel), ``check`` (conservation, boundedness, positivity,
+serial = parallel), ``plot`` (figures), ``demo`` (all of it on the built-in scene).
+"""
 
 from __future__ import annotations
 
@@ -13,15 +18,34 @@ import numpy as np
 
 from ._case import write_aggregate_dict, write_control_dict, write_fv_schemes, write_fv_solution
 from ._cloud import Cloud, read_cloud, write_cloud
-from ._exceptions import DiffaggError
+from ._exceptions import ConfigError, DiffaggError
 from ._runner import cell_volumes, read_field, run_aggregate
-from ._scenes import box_mesh, random_cloud
+from ._scenes import CLOUDS, MESHES, box_mesh, make_scene, mesh_cell_count, random_cloud
 
 #: relative tolerance of the conservation and serial-versus-parallel checks of ``demo``
 DEMO_TOLERANCE = 1e-8
 
 
+def _existing_case(case: Path, nprocs: int = 1) -> int:
+    """Refuse a missing case, a case without a mesh, or more ranks than cells (before any file
+    is written into it); return the number of cells."""
+    cells = mesh_cell_count(case)
+    if nprocs < 1:
+        raise ConfigError(f"--np must be >= 1, not {nprocs}")
+    if nprocs > cells:
+        raise ConfigError(
+            f"cannot decompose {case} ({cells} cells) into {nprocs} subdomains: "
+            "more ranks than cells"
+        )
+    return cells
+
+
 def _run(args: argparse.Namespace) -> int:
+    _existing_case(args.case, args.np)
+    if args.check_mesh:
+        from ._scenes import check_mesh
+
+        check_mesh(args.case)
     summary = run_aggregate(args.case, nprocs=args.np, time=args.time)
     print(json.dumps(summary, indent=2))
     return 0
@@ -117,16 +141,240 @@ def _demo(args: argparse.Namespace) -> int:
     return 1 if failures else 0
 
 
+def _scene(args: argparse.Namespace) -> int:
+    if args.case.exists() and any(args.case.iterdir()) and not args.force:
+        raise ConfigError(f"{args.case} exists and is not empty (use --force to build in it)")
+    per_cell = args.per_cell[0] if len(args.per_cell) == 1 else tuple(args.per_cell)
+    scene = make_scene(
+        args.case,
+        mesh=args.mesh,
+        cloud=args.cloud,
+        cells=args.cells,
+        length=args.length,
+        d=args.d,
+        fraction=args.fraction,
+        per_cell=per_cell,
+        aspect=args.aspect,
+        seed=args.seed,
+        bandwidth=args.bandwidth,
+    )
+    cells = mesh_cell_count(scene.case)
+    solid = float(scene.cloud.volumes.sum())
+    print(
+        f"scene {scene.case}: mesh {scene.mesh} ({cells} cells, checkMesh OK), "
+        f"cloud {scene.cloud_kind} ({len(scene.cloud)} particles, solid volume {solid:.6g} m^3)"
+    )
+    if args.run:
+        _existing_case(scene.case, args.np)
+        run_aggregate(scene.case, nprocs=args.np)
+        return _report(scene.case, "0", lattice=args.cloud == "lattice")
+    return 0
+
+
+def _import(args: argparse.Namespace) -> int:
+    from .formats import import_dem
+
+    options: dict[str, object] = {}
+    for key in ("units", "dt", "diameter", "parcels"):
+        value = getattr(args, key)
+        if value is not None:
+            options[key] = value
+    if args.forces is not None:
+        options["forces"] = args.forces.split(",") if "," in args.forces else args.forces
+    if args.source_cloud is not None:
+        options["source_cloud"] = args.source_cloud
+    times = None if args.time is None else (args.time[0] if len(args.time) == 1 else args.time)
+    written = import_dem(
+        args.sources if len(args.sources) > 1 else args.sources[0],
+        args.case,
+        format=args.format,
+        time=times,
+        cloud=args.cloud,
+        binary=not args.ascii,
+        **options,
+    )
+    for folder in written:
+        n = len(read_cloud(args.case, folder.parent.parent.name, args.cloud))
+        print(f"{folder}: {n} particles")
+    print(f"imported {len(written)} snapshot(s) into {args.case}")
+    return 0
+
+
+def _report(
+    case: Path,
+    time: str,
+    cloud: str | None = None,
+    tolerance: float = 1e-12,
+    packing_limit: float = 0.64,
+    lattice: bool = False,
+    details: bool = False,
+) -> int:
+    """Print the checks of an aggregated case and PASS/FAIL; return the exit status."""
+    from ._checks import format_results, run_checks
+
+    results = run_checks(case, time, cloud, tolerance, packing_limit, lattice)
+    print(format_results(results, details=details))
+    failed = [r for r in results if not r.passed]
+    print("FAIL" if failed else "PASS")
+    return 1 if failed else 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from ._checks import check_mesh_quality, check_serial_parallel, format_results
+
+    _existing_case(args.case, args.np)
+    failed = False
+    if args.mesh:
+        result = check_mesh_quality(args.case)
+        print(result)
+        failed |= not result.passed
+    time = args.time or "0"
+    if args.np > 1:
+        results = check_serial_parallel(args.case, args.np, time, tolerance=args.uniformity)
+        print(format_results(results, details=args.details))
+        failed |= not all(r.passed for r in results)
+    status = _report(
+        args.case,
+        time,
+        args.cloud,
+        args.tolerance,
+        args.packing_limit,
+        args.lattice,
+        args.details,
+    )
+    return 1 if failed or status else 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from . import plot
+
+    _existing_case(args.case)
+    time = args.time or "0"
+    field = args.field
+    if args.line is not None:
+        start = [float(v) for v in args.line[0].split(",")]
+        end = [float(v) for v in args.line[1].split(",")]
+        if len(start) != 3 or len(end) != 3:
+            raise ConfigError("--line needs two points x,y,z x,y,z")
+        out = plot.plot_profile(args.case, field, start, end, time=time, path=args.out)
+    elif args.compare:
+        out = plot.plot_pcm_vs_smoothed(
+            args.case, time=time, path=args.out, normal=args.slice, cloud=args.cloud or "particles"
+        )
+    else:
+        out = plot.render_field(args.case, field, time=time, path=args.out, normal=args.slice)
+    print(f"wrote {out}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="diffagg", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="diffagg", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
+    )
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
-    sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run diffusionAggregate on a case and print its summary")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    scene = sub.add_parser(
+        "scene",
+        help="make a mesh (checkMesh) and a particle cloud in a new case",
+        description="Make a case: a mesh that passes checkMesh, a cloud with velocities and "
+        "forces, and system/diffusionAggregateDict.\n\nmeshes:\n"
+        + "\n".join(f"  {k:<8} {v}" for k, v in MESHES.items())
+        + "\nclouds:\n"
+        + "\n".join(f"  {k:<13} {v}" for k, v in CLOUDS.items()),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    scene.add_argument("case", type=Path, help="case folder to create")
+    scene.add_argument("--mesh", choices=list(MESHES), default="box")
+    scene.add_argument("--cloud", choices=list(CLOUDS), default="random")
+    scene.add_argument("--cells", type=int, default=10, help="cells per direction (default 10)")
+    scene.add_argument("--length", type=float, default=0.01, help="domain side in m (0.01)")
+    scene.add_argument("--d", type=float, default=None, help="particle diameter in m")
+    scene.add_argument("--fraction", type=float, default=0.1, help="solid fraction (0.1)")
+    scene.add_argument(
+        "--per-cell", type=int, nargs="+", default=[1], help="lattice: k, or a b c per axis"
+    )
+    scene.add_argument("--aspect", type=float, default=100.0, help="graded: aspect ratio (100)")
+    scene.add_argument("--seed", type=int, default=1)
+    scene.add_argument("--bandwidth", type=float, default=3.0, help="relative bandwidth (3)")
+    scene.add_argument("--run", action="store_true", help="also run and check it")
+    scene.add_argument("--np", type=int, default=1, help="MPI ranks of --run (default 1)")
+    scene.add_argument("--force", action="store_true", help="build in a non-empty folder")
+    scene.set_defaults(func=_scene)
+
+    imp = sub.add_parser(
+        "import",
+        help="import DEM data (LIGGGHTS/LAMMPS dump, OpenFOAM cloud, CSV, NPZ) into a case",
+        description="Write DEM particle data into CASE, one time folder per snapshot "
+        "(<time>/lagrangian/<cloud>/x d U f). Nothing is written unless all the data is good.",
+    )
+    imp.add_argument("case", type=Path, help="an existing case with a mesh")
+    imp.add_argument("sources", nargs="+", help="files/folders or glob patterns (a series)")
+    imp.add_argument("--format", default=None, help="liggghts, openfoam, csv, npz (default: guess)")
+    imp.add_argument("--time", nargs="+", default=None, help="time folder name(s)")
+    imp.add_argument("--dt", type=float, default=None, help="dump: time step (time = step * dt)")
+    imp.add_argument("--units", default=None, help="dump: units style (si, cgs, micro, ...)")
+    imp.add_argument("--diameter", type=float, default=None, help="dump: constant diameter (m)")
+    imp.add_argument("--forces", default=None, help="force columns a,b,c / OpenFOAM field name")
+    imp.add_argument("--parcels", default=None, help="OpenFOAM: repeat (default), volume or parcel")
+    imp.add_argument("--source-cloud", default=None, help="OpenFOAM: cloud name in the source")
+    imp.add_argument("--cloud", default="particles", help="cloud name in CASE (particles)")
+    imp.add_argument("--ascii", action="store_true", help="write ASCII instead of binary")
+    imp.set_defaults(func=_import)
+
+    run = sub.add_parser(
+        "run",
+        help="run diffusionAggregate on a case and print its summary",
+        description="Run diffusionAggregate (decomposePar, mpirun, reconstructPar when --np > 1).",
+    )
     run.add_argument("case", type=Path)
     run.add_argument("--np", type=int, default=1, help="MPI ranks (default 1)")
     run.add_argument("--time", default=None, help="time to process (default: the utility's)")
+    run.add_argument("--check-mesh", action="store_true", help="run checkMesh first")
     run.set_defaults(func=_run)
-    demo = sub.add_parser("demo", help="build the built-in scene, run serial and parallel, check")
+
+    check = sub.add_parser(
+        "check",
+        help="check conservation, boundedness, positivity (and serial = parallel)",
+        description="Check an aggregated case: volume, momentum and force conservation "
+        "(cloud sums vs cell integrals), 0 <= alpha <= packing limit, positivity; with --np N "
+        "run serial and on N ranks and compare; with --mesh run checkMesh. Exit 1 on a FAIL.",
+    )
+    check.add_argument("case", type=Path)
+    check.add_argument("--time", default=None, help="time folder (default 0)")
+    check.add_argument("--cloud", default=None, help="cloud (default from the dictionary)")
+    check.add_argument("--tolerance", type=float, default=1e-12, help="conservation (1e-12)")
+    check.add_argument("--packing-limit", type=float, default=0.64, help="(default 0.64)")
+    check.add_argument("--np", type=int, default=1, help="also run serial and on N ranks")
+    check.add_argument("--uniformity", type=float, default=1e-10, help="serial vs parallel tol")
+    check.add_argument("--lattice", action="store_true", help="uniform-lattice test")
+    check.add_argument("--mesh", action="store_true", help="run checkMesh")
+    check.add_argument("--details", action="store_true", help="print the sums behind each check")
+    check.set_defaults(func=_check)
+
+    plot = sub.add_parser(
+        "plot",
+        help="render a field (PNG), a line profile, or PCM vs smoothed",
+        description="Figures of an aggregated case: an off-screen render of a cell field "
+        "(a slice through 3D cases), a line profile (--line), or PCM next to the smoothed "
+        "field (--compare).",
+    )
+    plot.add_argument("case", type=Path)
+    plot.add_argument("--field", default="alpha.particles")
+    plot.add_argument("--time", default=None, help="time folder (default 0)")
+    plot.add_argument("--out", type=Path, default=None, help="output PNG (default in the case)")
+    plot.add_argument("--slice", default="z", choices=["x", "y", "z"], help="slice normal (z)")
+    plot.add_argument("--line", nargs=2, metavar="X,Y,Z", default=None, help="profile A to B")
+    plot.add_argument("--compare", action="store_true", help="PCM vs smoothed side by side")
+    plot.add_argument("--cloud", default=None, help="cloud of --compare (particles)")
+    plot.set_defaults(func=_plot)
+
+    demo = sub.add_parser(
+        "demo",
+        help="build the built-in scene, run serial and parallel, check",
+        description="Build a 24^3 box with walls and random particles, run serial and parallel, "
+        "check conservation from both sides and serial = parallel.",
+    )
     demo.add_argument("folder", type=Path, help="folder to build the demo case in")
     demo.add_argument("--np", type=int, default=2, help="MPI ranks of the parallel run")
     demo.add_argument("--cells", type=int, default=24, help="cells per direction (default 24)")
@@ -146,6 +394,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return int(args.func(args))
+    except BrokenPipeError:  # output piped into head & co.
+        sys.stderr.close()
+        return 0
     except DiffaggError as exc:
         if args.debug:
             raise

@@ -64,8 +64,9 @@ def test_default_scene_errors_below_bounds(tmp_path: Path) -> None:
     }
     errs = {}
     for (seeding, smoothing, n), bound in bounds.items():
-        alpha, summary = _run(tmp_path, seeding=seeding, smoothing=smoothing,
-                              **{f"{smoothing}Coeffs": {"nSteps": n}})
+        alpha, _summary = _run(
+            tmp_path, seeding=seeding, smoothing=smoothing, **{f"{smoothing}Coeffs": {"nSteps": n}}
+        )
         errs[seeding, smoothing] = R.l2_error(alpha, ref, s["V"])
         assert errs[seeding, smoothing] < bound, (seeding, smoothing, errs)
         assert alpha.min() >= -1e-12 * alpha.max()
@@ -77,8 +78,11 @@ MODELS = [
     {"seeding": "firstMoment", "smoothing": "implicitEuler", "implicitEulerCoeffs": {"nSteps": 4}},
     {"seeding": "centroid", "smoothing": "richardson", "richardsonCoeffs": {"nSteps": 4}},
     {"seeding": "firstMoment", "smoothing": "richardson", "richardsonCoeffs": {"nSteps": 6}},
-    {"seeding": "gaussianKernel", "smoothing": "none",
-     "gaussianKernelCoeffs": {"bandwidth": 4 * DP}},
+    {
+        "seeding": "gaussianKernel",
+        "smoothing": "none",
+        "gaussianKernelCoeffs": {"bandwidth": 4 * DP},
+    },
 ]
 
 
@@ -108,11 +112,16 @@ def test_richardson_limiter_keeps_isolated_particle_non_negative(tmp_path: Path)
     diffagg.box_mesh(tmp_path, n=(40, 40, 1), lengths=(length, length, DP), empty_axes=("z",))
     diffagg.write_cloud(tmp_path, [[20.3 * DP, 19.6 * DP, 0.5 * DP]], [DP])
     V = diffagg.cell_volumes(tmp_path)
-    raw, _ = _run(tmp_path, seeding="firstMoment", smoothing="richardson",
-                  richardsonCoeffs={"nSteps": 6, "limit": False})
+    raw, _ = _run(
+        tmp_path,
+        seeding="firstMoment",
+        smoothing="richardson",
+        richardsonCoeffs={"nSteps": 6, "limit": False},
+    )
     assert raw.min() < -1e-6 * raw.max()  # the unlimited extrapolation has negative tails
-    alpha, _ = _run(tmp_path, seeding="firstMoment", smoothing="richardson",
-                    richardsonCoeffs={"nSteps": 6})
+    alpha, _ = _run(
+        tmp_path, seeding="firstMoment", smoothing="richardson", richardsonCoeffs={"nSteps": 6}
+    )
     assert alpha.min() >= -1e-12 * alpha.max()
     assert abs(alpha @ V - np.pi / 6 * DP**3) <= 1e-12 * np.pi / 6 * DP**3
 

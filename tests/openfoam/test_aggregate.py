@@ -206,3 +206,22 @@ def test_matches_laplacianFoam(tmp_path: Path) -> None:
 
     assert rel_diff(smooth, reference) <= 1e-8
     assert rel_diff(pcm, reference) > 0.1  # the comparison is not trivial
+
+
+@pytest.mark.parametrize("keep", ["one rank", "no particles"])
+def test_rank_without_particles(tmp_path: Path, keep: str) -> None:
+    """Regression: a rank whose sub-domain holds no particle (or a cloud with none at all)
+    used to deadlock in the lazily built, parallel-synchronised tet decomposition."""
+    case = box_case(tmp_path / "starved", n=(8, 8, 8), lengths=(0.008,) * 3)
+    p = random_particles(120, 0.0, 0.008, 1e-3, seed=8)
+    mine = p["positions"][:, 0] > 0.006 if keep == "one rank" else np.zeros(120, dtype=bool)
+    p = {k: v[mine] for k, v in p.items()}
+    diffagg.write_decompose_par_dict(case, 2, method="simple", divisions=(2, 1, 1))
+    summary = _run(case, p, 2, outputs=["alpha", "U", "F"])
+    assert summary["particles"]["located"] == len(p["diameters"])
+    alpha = diffagg.read_field(case, "0", ALPHA)
+    assert np.isfinite(alpha).all()
+    if len(p["diameters"]):
+        _assert_conserved(case, p, summary)
+    else:
+        assert not alpha.any()

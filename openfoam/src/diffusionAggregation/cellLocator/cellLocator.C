@@ -27,6 +27,11 @@ Foam::cellLocator::cellLocator(const polyMesh& mesh)
     localBb_.min() -= vector::uniform(4*h_);
     localBb_.max() += vector::uniform(4*h_);
 
+    // The tet decomposition's base points are built with a parallel
+    // synchronisation: build them on every rank now, not lazily inside a
+    // search that only some ranks reach (that deadlocks)
+    (void)mesh.tetBasePtIs();
+
     if (mesh.nCells())
     {
         Random rndGen(261782);

@@ -503,14 +503,36 @@ void Foam::coarseGraining::aggregate
         label it = 0;
         if (nParticles) it = smooth(momentum, Df);
 
-        dictionary u;
-        const vector pSum(accurateSum(Vp*U));
-        const scalar scale = gSum(Vp*mag(U));
-        const vector integral(accurateSum(momentum*mesh_.V().field()));
-        u.add("momentumIntegral", toList(integral));
-        u.add("momentumParticleSum", toList(pSum));
-        u.add("momentumRelativeError", mag(integral - pSum)/max(scale, VSMALL));
-        u.add("iterations", it);
+        const scalarField& V = mesh_.V().field();
+
+        // Momentum in cells where eps_s <= alphaMin cannot be carried by U
+        // (U is zero there): hand it to the other cells in proportion to
+        // their eps_s V, so that sum(eps_s U V) = sum(V_p u_p) exactly.
+        // It is linear-solver noise or far Gaussian tails; its size is
+        // reported as momentumRedistributed.
+        scalarField w(V*alpha);
+        vector orphan(Zero);
+        forAll(alpha, i)
+        {
+            if (!(alpha[i] > alphaMin_))
+            {
+                orphan += momentum[i]*V[i];
+                momentum[i] = Zero;
+                w[i] = 0;
+            }
+        }
+        reduce(orphan, sumOp<vector>());
+        const scalar wSum = accurateSum(w);
+        if (wSum > 0)
+        {
+            forAll(alpha, i)
+            {
+                if (w[i] > 0)
+                {
+                    momentum[i] += orphan*(w[i]/wSum)/V[i];
+                }
+            }
+        }
 
         UPtr_.reset(makeVol(UName(), dimVelocity));
         vectorField& Uc = UPtr_->primitiveFieldRef();
@@ -519,6 +541,17 @@ void Foam::coarseGraining::aggregate
             Uc[i] = alpha[i] > alphaMin_ ? momentum[i]/alpha[i] : Zero;
         }
         UPtr_->correctBoundaryConditions();
+
+        // Conservation of what is written: sum(eps_s U V)
+        dictionary u;
+        const vector pSum(accurateSum(Vp*U));
+        const scalar scale = gSum(Vp*mag(U));
+        const vector integral(accurateSum(alpha*V*Uc));
+        u.add("momentumIntegral", toList(integral));
+        u.add("momentumParticleSum", toList(pSum));
+        u.add("momentumRelativeError", mag(integral - pSum)/max(scale, VSMALL));
+        u.add("momentumRedistributed", mag(orphan)/max(scale, VSMALL));
+        u.add("iterations", it);
         u.add("min", toList(nParticles ? gMin(Uc) : Zero));
         u.add("max", toList(nParticles ? gMax(Uc) : Zero));
         fields.add(UName(), u);
