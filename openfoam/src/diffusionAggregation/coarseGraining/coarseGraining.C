@@ -75,6 +75,26 @@ static vector accurateSum(const UList<vector>& values)
     );
 }
 
+// A keyword with two allowed words: false for the default, true for the
+// other, a fatal error naming both for anything else
+static bool twoWay
+(
+    const dictionary& dict,
+    const word& key,
+    const word& dflt,
+    const word& other
+)
+{
+    const word value(dict.getOrDefault<word>(key, dflt));
+    if (value != dflt && value != other)
+    {
+        FatalIOErrorInFunction(dict)
+            << key << " must be " << dflt << " or " << other << ", got "
+            << value << exit(FatalIOError);
+    }
+    return value == other;
+}
+
 template<class GeoField>
 static void writeAtomic(const GeoField& fld)
 {
@@ -230,14 +250,7 @@ Foam::coarseGraining::coarseGraining
         }
     }
 
-    const word outside(dict.getOrDefault<word>("outsideParticles", "error"));
-    if (outside == "drop") dropOutside_ = true;
-    else if (outside != "error")
-    {
-        FatalIOErrorInFunction(dict)
-            << "outsideParticles must be error or drop, got " << outside
-            << exit(FatalIOError);
-    }
+    dropOutside_ = twoWay(dict, "outsideParticles", "error", "drop");
 
     if (!(bandwidth_ > 0) || !std::isfinite(bandwidth_))
     {
@@ -246,23 +259,8 @@ Foam::coarseGraining::coarseGraining
             << exit(FatalIOError);
     }
 
-    const word mode(dict.getOrDefault<word>("bandwidthMode", "relative"));
-    if (mode == "absolute") relative_ = false;
-    else if (mode != "relative")
-    {
-        FatalIOErrorInFunction(dict)
-            << "bandwidthMode must be relative or absolute, got " << mode
-            << exit(FatalIOError);
-    }
-
-    const word diam(dict.getOrDefault<word>("diameter", "mean"));
-    if (diam == "max") useMaxDiameter_ = true;
-    else if (diam != "mean")
-    {
-        FatalIOErrorInFunction(dict)
-            << "diameter must be mean or max, got " << diam
-            << exit(FatalIOError);
-    }
+    relative_ = !twoWay(dict, "bandwidthMode", "relative", "absolute");
+    useMaxDiameter_ = twoWay(dict, "diameter", "mean", "max");
 
     if (perCell_ && !relative_)
     {

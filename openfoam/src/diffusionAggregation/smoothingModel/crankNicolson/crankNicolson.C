@@ -35,15 +35,8 @@ Foam::smoothingModels::crankNicolson::crankNicolson
 )
 :
     smoothingModel(typeName, dict, mesh),
-    nSteps_(coeffs_.getOrDefault<label>("nSteps", 8))
-
-{
-    if (nSteps_ < 1)
-    {
-        FatalIOErrorInFunction(coeffs_)
-            << "nSteps must be >= 1, got " << nSteps_ << exit(FatalIOError);
-    }
-}
+    nSteps_(readSteps(8, 1, false))
+{}
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //

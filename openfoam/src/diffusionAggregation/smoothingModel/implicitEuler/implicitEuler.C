@@ -35,15 +35,8 @@ Foam::smoothingModels::implicitEuler::implicitEuler
 )
 :
     smoothingModel(typeName, dict, mesh),
-    nSteps_(coeffs_.getOrDefault<label>("nSteps", 8))
-
-{
-    if (nSteps_ < 1)
-    {
-        FatalIOErrorInFunction(coeffs_)
-            << "nSteps must be >= 1, got " << nSteps_ << exit(FatalIOError);
-    }
-}
+    nSteps_(readSteps(8, 1, false))
+{}
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
@@ -67,25 +60,7 @@ Foam::label Foam::smoothingModels::implicitEuler::smooth
     const scalar tau
 ) const
 {
-    const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, nSteps_/tau);
-
-    label nIter = 0;
-    for (label step = 0; step < nSteps_; ++step)
-    {
-        const scalarField rhs(rDeltaT.value()*psi.primitiveField());
-
-        tmp<fvScalarMatrix> storage;
-        fvScalarMatrix& eqn =
-            implicitOperator(gammaf, psi, rDeltaT, 1.0, storage);
-        eqn.source() = rhs*mesh_.V().field();
-
-        nIter += solveConservative
-        (
-            eqn, psi, gammaf, rhs, rDeltaT.value(), 1.0
-        );
-    }
-
-    return nIter;
+    return implicitEulerSteps(psi, gammaf, tau, nSteps_);
 }
 
 

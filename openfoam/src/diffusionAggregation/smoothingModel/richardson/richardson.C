@@ -35,16 +35,9 @@ Foam::smoothingModels::richardson::richardson
 )
 :
     smoothingModel(typeName, dict, mesh),
-    nSteps_(coeffs_.getOrDefault<label>("nSteps", 6)),
+    nSteps_(readSteps(6, 2, true)),
     limit_(coeffs_.getOrDefault<bool>("limit", true))
-{
-    if (nSteps_ < 2 || nSteps_ % 2)
-    {
-        FatalIOErrorInFunction(coeffs_)
-            << "nSteps must be even and >= 2, got " << nSteps_
-            << exit(FatalIOError);
-    }
-}
+{}
 
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
@@ -57,27 +50,7 @@ Foam::label Foam::smoothingModels::richardson::euler
     const label n
 ) const
 {
-    const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, n/tau);
-
-    label nIter = 0;
-    for (label step = 0; step < n; ++step)
-    {
-        const volScalarField psi0("psi0", psi);
-        const scalarField rhs(rDeltaT.value()*psi0.primitiveField());
-
-        fvScalarMatrix eqn
-        (
-            fvm::Sp(rDeltaT, psi) - fvmLaplacian(gammaf, psi)
-         ==
-            rDeltaT*psi0
-        );
-
-        nIter += solveConservative
-        (
-            eqn, psi, gammaf, rhs, rDeltaT.value(), 1.0
-        );
-    }
-    return nIter;
+    return implicitEulerSteps(psi, gammaf, tau, n);
 }
 
 
@@ -96,13 +69,19 @@ Foam::label Foam::smoothingModels::richardson::smooth
     const scalar tau
 ) const
 {
-    volScalarField coarse("richardson:coarse", psi);
+    // Both sequences run on psi itself, so the cached operators (one per
+    // step size) are built on one field and reused
+    const scalarField seed(psi.primitiveField());
 
-    label nIter = euler(coarse, gammaf, tau, nSteps_/2);
+    label nIter = euler(psi, gammaf, tau, nSteps_/2);
+    const scalarField coarse(psi.primitiveField());
+
+    psi.primitiveFieldRef() = seed;
+    psi.correctBoundaryConditions();
     nIter += euler(psi, gammaf, tau, nSteps_);
 
     scalarField& u = psi.primitiveFieldRef();
-    const scalarField c(u - coarse.primitiveField());
+    const scalarField c(u - coarse);
 
     if (!limit_)
     {

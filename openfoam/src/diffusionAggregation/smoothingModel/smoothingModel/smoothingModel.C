@@ -60,7 +60,9 @@ Foam::smoothingModel::smoothingModel
     ),
     solverDict_(defaultSolverDict()),
     reuseMatrix_(dict.getOrDefault<bool>("reuseMatrix", true)),
-    matrixPtr_(),
+    matrices_(),
+    matrixRDeltaT_(),
+    matrixTheta_(),
     matrixPsi_(nullptr)
 {
     if (dict.found("solver"))
@@ -170,22 +172,84 @@ Foam::fvScalarMatrix& Foam::smoothingModel::implicitOperator
 
     if (reuseMatrix_ && matrixIsLinear())
     {
-        if (!matrixPtr_.valid() || matrixPsi_ != &psi)
+        if (matrixPsi_ != &psi)
         {
-            matrixPtr_.reset
-            (
-                new fvScalarMatrix
-                (
-                    fvm::Sp(rDeltaT, psi) - th*fvmLaplacian(gammaf, psi)
-                )
-            );
+            clearCache();
             matrixPsi_ = &psi;
         }
-        return matrixPtr_();
+        forAll(matrices_, i)
+        {
+            if
+            (
+                matrixRDeltaT_[i] == rDeltaT.value()
+             && matrixTheta_[i] == theta
+            )
+            {
+                return matrices_[i];
+            }
+        }
+        matrices_.append
+        (
+            new fvScalarMatrix
+            (
+                fvm::Sp(rDeltaT, psi) - th*fvmLaplacian(gammaf, psi)
+            )
+        );
+        matrixRDeltaT_.append(rDeltaT.value());
+        matrixTheta_.append(theta);
+        return matrices_.last();
     }
 
     storage = fvm::Sp(rDeltaT, psi) - th*fvmLaplacian(gammaf, psi);
     return storage.ref();
+}
+
+
+Foam::label Foam::smoothingModel::implicitEulerSteps
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau,
+    const label n
+) const
+{
+    const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, n/tau);
+
+    label nIter = 0;
+    for (label step = 0; step < n; ++step)
+    {
+        const scalarField rhs(rDeltaT.value()*psi.primitiveField());
+
+        tmp<fvScalarMatrix> storage;
+        fvScalarMatrix& eqn =
+            implicitOperator(gammaf, psi, rDeltaT, 1.0, storage);
+        eqn.source() = rhs*mesh_.V().field();
+
+        nIter += solveConservative
+        (
+            eqn, psi, gammaf, rhs, rDeltaT.value(), 1.0
+        );
+    }
+
+    return nIter;
+}
+
+
+Foam::label Foam::smoothingModel::readSteps
+(
+    const label dflt,
+    const label nMin,
+    const bool even
+) const
+{
+    const label n = coeffs_.getOrDefault<label>("nSteps", dflt);
+    if (n < nMin || (even && n % 2))
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "nSteps must be " << (even ? "even and " : "") << ">= "
+            << nMin << ", got " << n << exit(FatalIOError);
+    }
+    return n;
 }
 
 

@@ -93,8 +93,11 @@ protected:
         //  and component (only when the scheme has no explicit correction)
         bool reuseMatrix_;
 
-        //- The cached operator, and the field it was built on
-        mutable autoPtr<fvScalarMatrix> matrixPtr_;
+        //- The cached operators (one per step size and theta), and the
+        //  field they were built on
+        mutable PtrList<fvScalarMatrix> matrices_;
+        mutable DynamicList<scalar> matrixRDeltaT_;
+        mutable DynamicList<scalar> matrixTheta_;
         mutable const volScalarField* matrixPsi_;
 
 
@@ -145,6 +148,20 @@ protected:
             const scalar theta,
             tmp<fvScalarMatrix>& storage
         ) const;
+
+        //- n implicit Euler steps of tau/n; returns the iterations
+        label implicitEulerSteps
+        (
+            volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            const scalar tau,
+            const label n
+        ) const;
+
+        //- Read nSteps from the coefficients (default dflt); fatal below
+        //  nMin or, with even, when odd
+        label readSteps(const label dflt, const label nMin, const bool even)
+            const;
 
         //- Largest explicit step that keeps psi non-negative:
         //  min over cells of V/sum(face coefficients)
@@ -220,7 +237,9 @@ public:
         //- Forget the cached operator (the diffusivity changed)
         void clearCache() const
         {
-            matrixPtr_.clear();
+            matrices_.clear();
+            matrixRDeltaT_.clear();
+            matrixTheta_.clear();
             matrixPsi_ = nullptr;
         }
 
