@@ -1,0 +1,182 @@
+"""diffusionDPMFoam: stock DPMFoam bit for bit with smoothing none; conservation of the
+smoothed coupling fields every step, serial and on 2 ranks.
+
+References are independent of the code under test: Debian's own DPMFoam binary for the
+bit-for-bit comparison, and for conservation the particle volumes computed here from the
+written cloud (diameters) against the cell integrals of the written alpha.air.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CASE = ROOT / "cases" / "case4-fluidization"
+DP = 2.5e-3
+NSTEPS = 20
+# A tiny, dense bed (lattice spacing 0.99 d_p: particles collide from step 1)
+SCENE = [
+    "--n",
+    "300",
+    "--width",
+    "12",
+    "--thick",
+    "3",
+    "--height",
+    "24",
+    "--dx",
+    "1.5",
+    "--spacing",
+    "0.99",
+    "--end",
+    "0.002",
+    "--write",
+    "0.001",
+    "--precision",
+    "17",
+]
+TIMES = ["0.001", "0.002"]
+NUM = r"([-+0-9.eE]+)"
+
+
+def _env() -> dict[str, str]:
+    """The OpenFOAM environment with this checkout's solver and library first."""
+    env = dict(os.environ)
+    plat = ROOT / "platforms" / env.get("WM_OPTIONS", "linux64GccDPInt32Opt")
+    env["PATH"] = f"{plat / 'bin'}:{env.get('PATH', '')}"
+    env["LD_LIBRARY_PATH"] = f"{plat / 'lib'}:{env.get('LD_LIBRARY_PATH', '')}"
+    return env
+
+
+def _sh(cmd: list[str], cwd: Path, log: str) -> None:
+    with open(cwd / log, "w") as f:
+        r = subprocess.run(
+            cmd, check=False, cwd=cwd, stdout=f, stderr=subprocess.STDOUT, env=_env()
+        )
+    assert r.returncode == 0, f"{' '.join(cmd)} failed, see {cwd / log}"
+
+
+def _make(run: Path, smoothing: str, nprocs: int = 1, solver: str = "diffusionDPMFoam") -> Path:
+    subprocess.run(
+        [sys.executable, str(CASE / "makeRun.py"), str(run), "--smoothing", smoothing, *SCENE],
+        check=True,
+    )
+    _sh(["blockMesh"], run, "log.blockMesh")
+    if nprocs > 1:
+        _sh(["decomposePar"], run, "log.decomposePar")
+        _sh(
+            [
+                "mpirun",
+                "-np",
+                str(nprocs),
+                "-x",
+                "PATH",
+                "-x",
+                "LD_LIBRARY_PATH",
+                solver,
+                "-parallel",
+            ],
+            run,
+            f"log.{solver}",
+        )
+    else:
+        _sh([solver], run, f"log.{solver}")
+    return run
+
+
+def _log(run: Path) -> dict[str, np.ndarray]:
+    """Per-step conservation sums and errors printed by diffusionDPMFoam."""
+    text = (run / "log.diffusionDPMFoam").read_text()
+    theta = re.findall(
+        rf"aggregation theta: parcels (\d+) particleSum {NUM} cellSum {NUM} relError {NUM}"
+        rf" min {NUM} max {NUM} clipped (\d+)",
+        text,
+    )
+    su = re.findall(
+        rf"aggregation Su: particleSum \({NUM} {NUM} {NUM}\) cellSum "
+        rf"\({NUM} {NUM} {NUM}\) relError {NUM}",
+        text,
+    )
+    sp = re.findall(rf"aggregation Sp: particleSum {NUM} cellSum {NUM} relError {NUM}", text)
+    return {k: np.array(v, dtype=float) for k, v in (("theta", theta), ("Su", su), ("Sp", sp))}
+
+
+def _internal(path: Path) -> np.ndarray:
+    """internalField or a lagrangian scalar list of an ascii OpenFOAM file."""
+    text = path.read_text()
+    m = re.search(r"internalField\s+nonuniform\s+List<scalar>\s*(\d+)\s*\(", text)
+    if m is None:
+        u = re.search(r"^(\d+)\s*\{([^}]*)\}", text, re.MULTILINE)  # uniform list: N{value}
+        if u is not None:
+            return np.full(int(u.group(1)), float(u.group(2)))
+        m = re.search(r"^(\d+)\s*\(", text, re.MULTILINE)
+    n = int(m.group(1))
+    vals = np.array(text[m.end() :].split(")")[0].split(), dtype=float)
+    assert len(vals) == n
+    return vals
+
+
+def _volumes(run: Path, time: str) -> tuple[float, float]:
+    """(sum over particles of pi d^3/6, sum over cells of (1 - alpha.air) V)."""
+    dirs = sorted(run.glob("processor*")) or [run]
+    V = (1.5 * DP) ** 3
+    vp = sum(
+        (np.pi / 6 * _internal(d / time / "lagrangian/kinematicCloud/d") ** 3).sum() for d in dirs
+    )
+    vc = sum(((1 - _internal(d / time / "alpha.air")) * V).sum() for d in dirs)
+    return vp, vc
+
+
+def test_smoothing_none_is_stock_dpmfoam(tmp_path: Path) -> None:
+    if shutil.which("DPMFoam", path=_env()["PATH"]) is None:
+        pytest.fail("Debian's DPMFoam is not installed")
+    ours = _make(tmp_path / "ours", "none")
+    stock = _make(tmp_path / "stock", "none", solver="DPMFoam")
+    assert "move-collide subCycles" in (stock / "log.DPMFoam").read_text()
+    for t in TIMES:
+        files = sorted(p.relative_to(stock / t) for p in (stock / t).rglob("*") if p.is_file())
+        assert files, t
+        assert "lagrangian/kinematicCloud/positions" in map(str, files)
+        for f in files:
+            assert (ours / t / f).read_bytes() == (stock / t / f).read_bytes(), f"{t}/{f}"
+    assert len(_log(ours)["theta"]) == NSTEPS + 1
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_diffusion_conserves_volume_and_momentum(tmp_path: Path, nprocs: int) -> None:
+    run = _make(tmp_path / "run", "implicitEuler", nprocs)
+    s = _log(run)
+    theta, su, sp = s["theta"], s["Su"], s["Sp"]
+    assert len(theta) == NSTEPS + 1 and len(su) == NSTEPS and len(sp) == NSTEPS
+    assert (theta[1:, 0] == 300).all()
+    # The solver's own bookkeeping, every step
+    assert theta[1:, 3].max() <= 1e-10
+    assert su[:, 6].max() <= 1e-10
+    assert sp[:, 2].max() <= 1e-10
+    assert (theta[:, 6] == 0).all(), "alpha.air clipped: the check below would not hold"
+    # Momentum: the drag acts (not a trivially zero sum)
+    assert np.abs(su[:, 2]).max() > 0 and (sp[:, 0] > 0).all()
+    # From both sides, independently of the solver: written particles vs written cells
+    for t in TIMES:
+        vp, vc = _volumes(run, t)
+        assert abs(vc - vp) <= 1e-10 * vp, (t, vp, vc)
+
+
+def test_two_ranks_agree_with_serial(tmp_path: Path) -> None:
+    serial = _log(_make(tmp_path / "serial", "implicitEuler"))
+    par = _log(_make(tmp_path / "parallel", "implicitEuler", 2))
+    # The first coupling step has the same particles and the same fluid on 1 and 2 ranks:
+    # its particle sums and cell integrals agree to round-off
+    for key, cols, row in (("theta", [1, 2], 1), ("Su", list(range(6)), 0), ("Sp", [0, 1], 0)):
+        a, b = serial[key][row, cols], par[key][row, cols]
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-9 * np.abs(a).max())
+    # Conservation holds equally well on 2 ranks
+    assert par["theta"][1:, 3].max() <= 1e-10 and par["Su"][:, 6].max() <= 1e-10
