@@ -348,6 +348,9 @@ Foam::tmp<Foam::surfaceScalarField> Foam::coarseGraining::diffusivity
 
     summary.add("bandwidth", bw);
 
+    // A new diffusivity: operators cached for the old one are stale
+    smoothing_->clearCache();
+
     return linearInterpolate(D);
 }
 
@@ -430,7 +433,6 @@ void Foam::coarseGraining::aggregate
     dictionary fields;
     const label nParticles = returnReduce(d.size(), sumOp<label>());
     DfPtr_.reset(diffusivity(cells, d, summary).ptr());
-    smoothing_->clearCache();
     const surfaceScalarField& Df = DfPtr_();
 
     label nIter = 0;

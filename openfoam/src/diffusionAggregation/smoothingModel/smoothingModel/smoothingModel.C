@@ -59,6 +59,7 @@ Foam::smoothingModel::smoothingModel
         dict.getOrDefault<string>("laplacian", "Gauss linear uncorrected")
     ),
     solverDict_(defaultSolverDict()),
+    log_(dict.getOrDefault<bool>("log", true)),
     reuseMatrix_(dict.getOrDefault<bool>("reuseMatrix", true)),
     matrices_(),
     matrixRDeltaT_(),
@@ -124,7 +125,11 @@ Foam::label Foam::smoothingModel::solveConservative
     const scalar theta
 ) const
 {
+    // SolverPerformance::debug switches the per-solve line (and only that)
+    const int debug0 = SolverPerformance<scalar>::debug;
+    if (!log_) SolverPerformance<scalar>::debug = 0;
     const SolverPerformance<scalar> perf = eqn.solve(solverDict_);
+    SolverPerformance<scalar>::debug = debug0;
 
     // Residual of the step per unit volume.  Its volume integral is exactly
     // rDeltaT*(mass before - mass after), the Laplacians summing to zero:

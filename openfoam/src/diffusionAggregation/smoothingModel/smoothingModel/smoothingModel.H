@@ -44,6 +44,8 @@ Usage
         smoothing    | model name                           | implicitEuler
         laplacian    | Laplacian scheme (Gauss interp snGrad) | Gauss linear uncorrected
         solver       | linear-solver dictionary (fvSolution syntax) | PCG/DIC 1e-12
+        reuseMatrix  | assemble the operator once per diffusivity | true
+        log          | print every linear solve's residuals    | true
     \endtable
 
 SourceFiles
@@ -88,6 +90,9 @@ protected:
 
         //- Linear solver controls
         dictionary solverDict_;
+
+        //- Print the linear solver's performance line for every solve
+        bool log_;
 
         //- Assemble the implicit operator once and reuse it for every step
         //  and component (only when the scheme has no explicit correction)
