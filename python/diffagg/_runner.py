@@ -132,7 +132,9 @@ def run_application(
     if not case.is_dir():
         raise FoamError(app, None, f"case folder {case} does not exist")
     log = case / (log_name or f"log.{app}")
-    argv = [shlex.quote(a) for a in [app, "-case", str(case), *map(str, args)]]
+    # No -case: the program runs inside the case (PyFoam would read a quoted -case back
+    # literally), so a case path needing shell quoting works too
+    argv = [shlex.quote(a) for a in [app, *map(str, args)]]
     Runner, Machine = _runner_classes()
     lam = Machine(nr=nprocs) if nprocs > 1 else None
     # Run inside the case: some programs (polyDualMesh, surfaceFeatures...) write into the
@@ -149,9 +151,11 @@ def run_application(
         )
         runner.run.isLinux = False  # PyFoam's memory sampler prints noise for short programs
         runner.start()
+        pyfoam_log = Path(runner.logFile).resolve()
+    except OSError as exc:
+        raise FoamError(app, None, f"cannot run in case {case}: {exc}") from None
     finally:
         os.chdir(previous)
-    pyfoam_log = Path(runner.logFile)
     if pyfoam_log.is_file():
         pyfoam_log.replace(log)
     # PyFoam's FoamThread keeps the subprocess.Popen as .run; its own returncode is set late

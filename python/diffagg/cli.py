@@ -267,6 +267,18 @@ def _plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench(args: argparse.Namespace) -> int:
+    from . import bench
+
+    argv = ["--np", str(args.np), "--repeat", str(args.repeat)]
+    if args.quick:
+        argv.append("--quick")
+    for flag, value in (("--out", args.out), ("--work", args.work)):
+        if value is not None:
+            argv += [flag, str(value)]
+    return bench.main(argv)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="diffagg", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
@@ -380,6 +392,22 @@ def _parser() -> argparse.ArgumentParser:
     demo.add_argument("--cells", type=int, default=24, help="cells per direction (default 24)")
     demo.add_argument("--seed", type=int, default=1, help="random seed of the cloud")
     demo.set_defaults(func=_demo)
+
+    bench = sub.add_parser(
+        "bench", help="speed against error: every method, the targets, docs/benchmarks.md"
+    )
+    bench.add_argument("--quick", action="store_true", help="box32/box64 subset (about 2 min)")
+    bench.add_argument(
+        "--out", type=Path, default=None, help="folder for benchmarks.md and the figure (docs/)"
+    )
+    bench.add_argument(
+        "--work", type=Path, default=None, help="scratch folder, kept; scenes are reused"
+    )
+    bench.add_argument("--np", type=int, default=2, help="ranks of the parallel row")
+    bench.add_argument(
+        "--repeat", type=int, default=1, help="repeats of the small-scene runs (best kept)"
+    )
+    bench.set_defaults(func=_bench)
     return parser
 
 

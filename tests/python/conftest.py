@@ -22,7 +22,7 @@ import numpy as np
 import diffagg
 
 args = sys.argv[1:]
-case = Path(args[args.index("-case") + 1])
+case = Path(args[args.index("-case") + 1]) if "-case" in args else Path.cwd()
 parallel = "-parallel" in args
 rank = int(os.environ.get("OMPI_COMM_WORLD_RANK", "0")) if parallel else 0
 where = case / f"processor{{rank}}" if parallel else case

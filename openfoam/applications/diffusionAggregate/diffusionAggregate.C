@@ -110,7 +110,6 @@ int main(int argc, char *argv[])
         summary.add("nCells", returnReduce(mesh.nCells(), sumOp<label>()));
         summary.add("seeding", aggregator.seeding().type());
         summary.add("smoothing", aggregator.smoothing().type());
-        summary.add("nSteps", aggregator.smoothing().nSteps());
 
         const particleCloud cloud
         (
@@ -138,6 +137,7 @@ int main(int argc, char *argv[])
             << cloud.nDropped() << " dropped" << endl;
 
         aggregator.aggregate(cloud, summary);
+        summary.add("nSteps", aggregator.smoothing().nSteps());
 
         if (sampling.active())
         {

@@ -95,18 +95,18 @@ static bool twoWay
     return value == other;
 }
 
+// Write a field under a temporary folder of its time; returns the pair
+// (temporary file, final file).  Throws (FatalIOError) on a stream error.
 template<class GeoField>
-static void writeAtomic(const GeoField& fld)
+static Pair<fileName> writeTemporary(const GeoField& fld)
 {
-    const word tmpLocal("diffusionAggregate.tmp");
-
     GeoField tmpFld
     (
         IOobject
         (
             fld.name(),
             fld.time().timeName(),
-            tmpLocal,
+            "diffusionAggregate.tmp",
             fld.mesh(),
             IOobject::NO_READ,
             IOobject::NO_WRITE,
@@ -115,24 +115,16 @@ static void writeAtomic(const GeoField& fld)
         fld
     );
 
-    const fileName tmpFile(tmpFld.objectPath());
-    const fileName finalFile(fld.mesh().time().timePath()/fld.name());
-
-    bool ok = tmpFld.write();
-
-    if (ok)
+    if (!tmpFld.write())
     {
-        ok = mv(tmpFile, finalFile);
-    }
-    if (!ok)
-    {
-        rm(tmpFile);
-        rmDir(tmpFile.path());
         FatalErrorInFunction
-            << "Could not write " << finalFile
-            << " (disk full or read-only?); earlier results are untouched"
-            << exit(FatalError);
+            << "Could not write " << tmpFld.objectPath() << exit(FatalError);
     }
+    return Pair<fileName>
+    (
+        tmpFld.objectPath(),
+        fld.mesh().time().timePath()/fld.name()
+    );
 }
 
 } // End namespace Foam
@@ -658,11 +650,46 @@ bool Foam::coarseGraining::computes(const word& name) const
 
 void Foam::coarseGraining::write() const
 {
-    if (alphaPtr_.valid()) writeAtomic(alphaPtr_());
-    if (UPtr_.valid()) writeAtomic(UPtr_());
-    if (FPtr_.valid()) writeAtomic(FPtr_());
+    const fileName tmpDir(mesh_.time().timePath()/"diffusionAggregate.tmp");
 
-    rmDir(mesh_.time().timePath()/"diffusionAggregate.tmp");
+    // Phase 1: every field to the temporary folder.  A failure (disk full,
+    // read-only) removes the temporaries and leaves the previous results
+    // as they were.
+    DynamicList<Pair<fileName>> moves;
+    const bool throwing = FatalIOError.throwExceptions(true);
+    const bool throwing2 = FatalError.throwExceptions(true);
+    try
+    {
+        if (alphaPtr_.valid()) moves.append(writeTemporary(alphaPtr_()));
+        if (UPtr_.valid()) moves.append(writeTemporary(UPtr_()));
+        if (FPtr_.valid()) moves.append(writeTemporary(FPtr_()));
+    }
+    catch (const Foam::error& err)
+    {
+        FatalIOError.throwExceptions(throwing);
+        FatalError.throwExceptions(throwing2);
+        rmDir(tmpDir);
+        FatalErrorInFunction
+            << "Could not write the fields of time " << mesh_.time().timeName()
+            << " (disk full or read-only?); earlier results are untouched:"
+            << nl << "    " << err.message().c_str() << exit(FatalError);
+    }
+    FatalIOError.throwExceptions(throwing);
+    FatalError.throwExceptions(throwing2);
+
+    // Phase 2: rename them all into place
+    for (const Pair<fileName>& m : moves)
+    {
+        if (!mv(m.first(), m.second()))
+        {
+            rmDir(tmpDir);
+            FatalErrorInFunction
+                << "Could not rename " << m.first() << " to " << m.second()
+                << exit(FatalError);
+        }
+    }
+
+    rmDir(tmpDir);
 }
 
 

@@ -101,6 +101,22 @@ bool Foam::particleCloud::readField
             << IOField<Type>::typeName << exit(FatalIOError);
     }
 
+    if (is.format() == IOstream::BINARY)
+    {
+        // Byte order: this build reads little-endian only
+        IFstream hs(file);
+        const token first(hs);
+        const dictionary header(hs);
+        const string arch(header.getOrDefault<string>("arch", "LSB"));
+        if (arch.find("MSB") != string::npos)
+        {
+            FatalIOErrorInFunction(is)
+                << "Binary cloud file " << file << " is big-endian (arch \""
+                << arch.c_str() << "\"); this build reads little-endian (LSB)"
+                << exit(FatalIOError);
+        }
+    }
+
     if
     (
         is.format() == IOstream::BINARY

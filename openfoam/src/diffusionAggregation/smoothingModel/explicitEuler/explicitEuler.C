@@ -35,7 +35,9 @@ Foam::smoothingModels::explicitEuler::explicitEuler
 :
     smoothingModel(typeName, dict, mesh),
     nSteps_(coeffs_.getOrDefault<label>("nSteps", 0)),
-    refuse_(false)
+    refuse_(false),
+    nStepsUsed_(0),
+    warnedFor_(-1)
 {
     if (nSteps_ < 0)
     {
@@ -62,7 +64,7 @@ Foam::smoothingModels::explicitEuler::explicitEuler
 
 Foam::label Foam::smoothingModels::explicitEuler::nSteps() const
 {
-    return nSteps_;
+    return nStepsUsed_ ? nStepsUsed_ : nSteps_;
 }
 
 
@@ -91,13 +93,18 @@ Foam::label Foam::smoothingModels::explicitEuler::smooth
                 << "; needs nSteps >= " << needed
                 << " (or stabilityLimit subStep)" << exit(FatalError);
         }
-        WarningInFunction
-            << "explicitEuler: nSteps " << n << " is past the stability"
-            << " limit dt <= " << dtMax << "; sub-stepping with nSteps "
-            << needed << endl;
+        if (warnedFor_ != dtMax)
+        {
+            WarningInFunction
+                << "explicitEuler: nSteps " << n << " is past the stability"
+                << " limit dt <= " << dtMax << "; sub-stepping with nSteps "
+                << needed << endl;
+            warnedFor_ = dtMax;
+        }
         n = needed;
     }
 
+    nStepsUsed_ = n;
     const scalar dt = tau/n;
     for (label step = 0; step < n; ++step)
     {

@@ -62,6 +62,12 @@ class explicitEuler
         //- Refuse (true) or sub-step (false) past the stability limit
         bool refuse_;
 
+        //- Steps taken by the last smooth() (0 before the first)
+        mutable label nStepsUsed_;
+
+        //- Largest stable step for which the warning was given
+        mutable scalar warnedFor_;
+
 public:
 
     //- Runtime type information

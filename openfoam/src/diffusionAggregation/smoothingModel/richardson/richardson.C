@@ -83,7 +83,9 @@ Foam::label Foam::smoothingModels::richardson::smooth
     scalarField& u = psi.primitiveFieldRef();
     const scalarField c(u - coarse);
 
-    if (!limit_)
+    // The limiter keeps a non-negative field non-negative; a signed field
+    // (a momentum or force component) gets the plain extrapolation
+    if (!limit_ || gMin(u) < 0)
     {
         u += c;
         psi.correctBoundaryConditions();

@@ -26,7 +26,9 @@ Description
     u(N) >= 0, cells where u(N) + c < 0 take only the part of c that brings
     them to zero, and the mass this leaves is taken from the positive part
     of c in proportion (c > 0 scaled by one global factor in [0, 1]), so the
-    result stays exactly conservative and non-negative.  A uniform field
+    result stays exactly conservative and non-negative.  A signed field
+    (u(N) < 0 somewhere: a momentum or force component) is extrapolated
+    without the limiter.  A uniform field
     stays uniform (c = 0).  The limiter makes the operator non-linear where
     it acts (it is inactive wherever the tails are covered by other
     particles, e.g. in a dense bed).

@@ -71,7 +71,8 @@ Foam::smoothingModel::smoothingModel
         solverDict_.merge(dict.subDict("solver"));
     }
 
-    // Fail now, not after the cloud is read, on a bad scheme
+    // Fail now, not after the cloud is read, on a bad scheme: construct it
+    // (the selection tables name the valid interpolation and snGrad schemes)
     IStringStream is(laplacian_);
     const word gauss(is);
     if (gauss != "Gauss")
@@ -80,6 +81,8 @@ Foam::smoothingModel::smoothingModel
             << "laplacian must be 'Gauss <interpolation> <snGrad>', got \""
             << laplacian_ << "\"" << exit(FatalIOError);
     }
+    IStringStream all(laplacian_);
+    (void)fv::laplacianScheme<scalar, scalar>::New(mesh_, all);
 }
 
 

@@ -1,0 +1,121 @@
+"""The benchmark's correctness on its smallest scene: exact reference, errors, conservation.
+
+No timing is asserted anywhere: the benchmark measures times, the tests check that what it
+measures them on is right.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from diffagg import bench
+from diffagg.reference import gaussian_cell_average, to_cells, uniform_edges
+
+D = bench.D_P
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory: pytest.TempPathFactory) -> bench.Scene:
+    """box32, the smallest scene of the benchmark (32^3 cells, ~19 k particles)."""
+    return bench.build_box(tmp_path_factory.mktemp("bench"), 32)
+
+
+@pytest.fixture(scope="module")
+def runner(scene: bench.Scene) -> bench.Bench:
+    b = bench.Bench(scene.case.parent, quick=True, nprocs=2, log=lambda text: None)
+    b.probe(scene)
+    return b
+
+
+@pytest.mark.parametrize("bandwidth", [3, 6, 12])
+def test_separable_reference_matches_direct_erf_sum(bandwidth: float) -> None:
+    """The interpolated separable sum equals the particle-by-particle erf sum with images."""
+    n, length = 10, 10 * D
+    rng = np.random.default_rng(3)
+    x = rng.random((500, 3)) * length
+    x[:20, 0] = 0.0  # on a wall
+    x[20:40, 1] = length  # on the opposite wall
+    w = np.column_stack([np.full(500, np.pi / 6 * D**3), rng.normal(size=500)])
+    fast = bench.exact_box_reference(x, w, bandwidth * D, n, length)
+    edges = uniform_edges((n,) * 3, (length,) * 3)
+    for c in range(2):
+        direct = to_cells(gaussian_cell_average(x, w[:, c], bandwidth * D, edges))
+        assert np.abs(fast[:, c] - direct).max() <= 1e-5 * np.abs(direct).max()
+    # conservative: the mirror images keep every particle's mass in the box
+    assert fast[:, 0].sum() * D**3 == pytest.approx(w[:, 0].sum(), rel=1e-12)
+
+
+def test_byte_model() -> None:
+    """208 + 48 f bytes per cell and PCG/DIC iteration; 352 B on a hex box."""
+    assert bench.pcg_dic_bytes_per_cell(3) == 352
+    assert bench.pcg_dic_bytes_per_cell(2) == 304
+
+
+def test_pareto_front() -> None:
+    pts = [(1.0, 5.0), (2.0, 6.0), (3.0, 1.0), (0.5, 9.0), (4.0, 1.0)]
+    assert bench.pareto_front(pts) == [(0.5, 9.0), (1.0, 5.0), (3.0, 1.0)]
+
+
+def test_scene_reference_is_conservative(scene: bench.Scene) -> None:
+    ref = scene.reference(6, 7)
+    w = scene.weights(7)
+    integral = ref.T @ scene.volumes
+    np.testing.assert_allclose(integral, w.sum(axis=0), rtol=1e-9, atol=1e-9 * np.abs(w).sum())
+
+
+def test_rows_errors_and_conservation(scene: bench.Scene, runner: bench.Bench) -> None:
+    """Errors fall from PCM to the diffusion rows; every row conserves every component."""
+    fast = bench.Method(
+        "IE N=6, PCG/DIC 1e-4, matrix reused",
+        "implicitEuler",
+        solver=bench.pcg(1e-4),
+        reuse=True,
+    )
+    pcm = bench.Method("PCM", "PCM", smoothing="none", n_steps=0)
+    base = runner.utility("t", scene, bench.BASELINE, 6, True)
+    quick = runner.utility("t", scene, fast, 6, True)
+    raw = runner.utility("t", scene, pcm, 6, True)
+    assert base is not None and quick is not None and raw is not None
+    # PCM at dx = d_p is ~100 % off; six implicit Euler steps get within a few per cent
+    assert raw.err_alpha > 0.5
+    for row in (base, quick):
+        assert row.err_alpha < 0.05
+        assert row.err_max < 0.05
+        assert row.iterations > 0
+        assert not math.isnan(row.smooth)  # the summary reports the phase (its value is not tested)
+    # a loose tolerance does not change the result at the error level measured
+    assert quick.err_max == pytest.approx(base.err_max, rel=0.02)
+    # conservation to round-off whatever the tolerance (the residual is returned to the cells)
+    for row in (base, quick, raw):
+        assert row.conservation < 1e-10
+        assert row.negative_cells == 0
+
+
+def test_pipeline_agrees_with_the_utility(scene: bench.Scene, runner: bench.Bench) -> None:
+    """laplacianFoam's N implicit Euler steps and the utility's give the same field."""
+    pipe = runner.pipeline(scene, 6, 6, False)
+    util = runner.utility("t", scene, bench.BASELINE, 6, False)
+    assert util is not None
+    assert pipe.err_alpha == pytest.approx(util.err_alpha, rel=1e-4)
+    assert pipe.conservation < 1e-8  # laplacianFoam conserves to its solver tolerance
+
+
+def test_scipy_row(scene: bench.Scene, runner: bench.Bench) -> None:
+    """gaussian_filter on the PCM field: close to the exact answer, exactly conservative."""
+    row = runner.scipy_filter(scene, 6, True)
+    assert row.err_alpha < 0.05
+    assert row.conservation < 1e-12
+
+
+def test_markdown_and_figure(tmp_path: Path, runner: bench.Bench) -> None:
+    """The table has one line per row, and the figure is written."""
+    rows = [r for r in runner.rows if r.scene == "box32"]
+    assert rows
+    table = bench.markdown_table(rows)
+    assert len(table.splitlines()) == len(rows) + 2
+    bench.figure(rows, tmp_path / "pareto.png", "test")
+    assert (tmp_path / "pareto.png").stat().st_size > 1000
