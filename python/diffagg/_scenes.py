@@ -170,7 +170,9 @@ def box_mesh(
             patch_lines.append(f"    {axis}{side} {{ {body} }}")
     entries: dict[str, Entry] = {
         "convertToMeters": 1,
-        "vertices": "(" + " ".join(f"({a!r} {b!r} {c!r})" for a, b, c in corners) + ")",
+        "vertices": "("
+        + " ".join(f"({float(a)!r} {float(b)!r} {float(c)!r})" for a, b, c in corners)
+        + ")",
         "blocks": f"(hex (0 1 2 3 4 5 6 7) ({counts[0]} {counts[1]} {counts[2]}) "
         f"simpleGrading ({' '.join(repr(float(g)) for g in grading)}))",
         "boundary": "(\n" + "\n".join(patch_lines) + "\n)",

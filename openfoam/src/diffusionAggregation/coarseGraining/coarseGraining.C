@@ -338,6 +338,22 @@ Foam::tmp<Foam::surfaceScalarField> Foam::coarseGraining::diffusivity
         bw.add("bMax", 2*sqrt(gMax(D.primitiveField())));
     }
 
+    // Past D*tau ~ 10 L^2 (L the domain's diagonal) the field is uniform
+    // to round-off, while the implicit matrix becomes singular: cap it
+    const scalar Dcap = 10*magSqr(mesh_.bounds().span());
+    label nCapped = 0;
+    forAll(D, celli)
+    {
+        if (D[celli] > Dcap)
+        {
+            D[celli] = Dcap;
+            ++nCapped;
+        }
+    }
+    D.correctBoundaryConditions();
+    bw.add("DCap", Dcap);
+    bw.add("cappedCells", returnReduce(nCapped, sumOp<label>()));
+
     summary.add("bandwidth", bw);
 
     // A new diffusivity: operators cached for the old one are stale

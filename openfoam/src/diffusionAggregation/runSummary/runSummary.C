@@ -106,7 +106,22 @@ void Foam::runSummary::writeJSON
                     break;
                 }
             }
-            if (start >= 0)
+            // A uniform list written compactly: N{v}
+            if
+            (
+                is.size() == 4 && is[0].isLabel() && is[1].isPunctuation()
+             && is[1].pToken() == token::BEGIN_BLOCK
+            )
+            {
+                os << "[";
+                for (label i = 0; i < is[0].labelToken(); ++i)
+                {
+                    os << (i ? ", " : "");
+                    writeJSONToken(os, is[2]);
+                }
+                os << "]";
+            }
+            else if (start >= 0)
             {
                 os << "[";
                 bool firstItem = true;

@@ -36,6 +36,7 @@ Foam::smoothingModels::explicitEuler::explicitEuler
     smoothingModel(typeName, dict, mesh),
     nSteps_(coeffs_.getOrDefault<label>("nSteps", 0)),
     refuse_(false),
+    maxSteps_(coeffs_.getOrDefault<label>("maxSteps", 100000)),
     nStepsUsed_(0),
     warnedFor_(-1)
 {
@@ -76,7 +77,16 @@ Foam::label Foam::smoothingModels::explicitEuler::smooth
 ) const
 {
     const scalar dtMax = explicitStepLimit(gammaf, psi);
-    const label needed = max(label(1), label(std::ceil(tau/dtMax*(1 - 1e-12))));
+    const scalar neededSteps = std::ceil(tau/dtMax*(1 - 1e-12));
+    if (!(neededSteps <= maxSteps_))
+    {
+        FatalErrorInFunction
+            << "explicitEuler: the stability limit dt <= " << dtMax
+            << " needs nSteps " << neededSteps << ", above maxSteps "
+            << maxSteps_ << "; use implicitEuler or richardson"
+            << exit(FatalError);
+    }
+    const label needed = max(label(1), label(neededSteps));
 
     label n = nSteps_;
     if (n == 0)

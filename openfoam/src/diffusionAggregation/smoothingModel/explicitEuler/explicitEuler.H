@@ -26,6 +26,7 @@ Usage
     {
         nSteps          0;          // 0: automatic
         stabilityLimit  subStep;    // subStep | error
+        maxSteps        100000;     // refuse a limit needing more steps
     }
     \endverbatim
 
@@ -61,6 +62,9 @@ class explicitEuler
 
         //- Refuse (true) or sub-step (false) past the stability limit
         bool refuse_;
+
+        //- Refuse step counts above this
+        label maxSteps_;
 
         //- Steps taken by the last smooth() (0 before the first)
         mutable label nStepsUsed_;
