@@ -127,16 +127,7 @@ def test_unknown_seeding_model_lists_valid_ones(case: Path) -> None:
     "scheme, phrases",
     [
         ('"Gauss linear bogus"', ["bogus", "corrected", "uncorrected"]),
-        pytest.param(
-            '"Gauss bogus corrected"',
-            ["bogus", "linear"],
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="an unknown interpolation scheme in 'laplacian' stops with an "
-                "empty FOAM FATAL ERROR (no name, no valid list), and only after the cloud is read: "
-                "the scheme is only checked for its first word 'Gauss' at construction",
-            ),
-        ),
+        ('"Gauss bogus corrected"', ["bogus", "linear"]),
         ('"Fourier linear corrected"', ["laplacian", "Gauss"]),
     ],
     ids=["snGrad", "interpolation", "not-Gauss"],

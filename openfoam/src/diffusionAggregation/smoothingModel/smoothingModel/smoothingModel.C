@@ -12,6 +12,8 @@ License
 
 #include "smoothingModel.H"
 #include "laplacianScheme.H"
+#include "surfaceInterpolationScheme.H"
+#include "snGradScheme.H"
 #include "fvmSup.H"
 #include "IStringStream.H"
 
@@ -81,6 +83,43 @@ Foam::smoothingModel::smoothingModel
             << "laplacian must be 'Gauss <interpolation> <snGrad>', got \""
             << laplacian_ << "\"" << exit(FatalIOError);
     }
+    // Name the bad word and the valid ones (OpenFOAM's own message from a
+    // string stream comes out empty)
+    wordList words;
+    {
+        IStringStream ws(laplacian_);
+        while (true)
+        {
+            token tok(ws);
+            if (!ws.good() && !tok.good()) break;
+            if (tok.isWord()) words.append(tok.wordToken());
+            if (ws.eof()) break;
+        }
+    }
+    if (words.size() >= 2)
+    {
+        const auto* interp =
+            surfaceInterpolationScheme<scalar>::MeshConstructorTablePtr_;
+        if (!interp->found(words[1]))
+        {
+            FatalIOErrorInLookup
+            (
+                dict, "laplacian interpolation", words[1], *interp
+            ) << exit(FatalIOError);
+        }
+    }
+    if (words.size() >= 3)
+    {
+        const auto* sn = fv::snGradScheme<scalar>::MeshConstructorTablePtr_;
+        if (!sn->found(words[2]))
+        {
+            FatalIOErrorInLookup
+            (
+                dict, "laplacian snGrad", words[2], *sn
+            ) << exit(FatalIOError);
+        }
+    }
+
     IStringStream all(laplacian_);
     (void)fv::laplacianScheme<scalar, scalar>::New(mesh_, all);
 }
