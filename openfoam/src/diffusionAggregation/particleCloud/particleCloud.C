@@ -213,16 +213,14 @@ Foam::particleCloud::particleCloud
 {
     clockTime clock;
 
-    // Every rank reads the whole cloud from the undecomposed case
+    // Every rank reads the whole cloud from the undecomposed case: x and d
+    // first (to locate), then U and f one at a time, each reduced to the
+    // owned particles at once, so at most one full optional list is held
     vectorField x;
     scalarField d;
-    vectorField U;
-    vectorField f;
 
     readField(word("x"), true, x, &format_);
     readField(word("d"), true, d);
-    hasU_ = readU && readField(word("U"), false, U);
-    hasF_ = readF && readField(word("f"), false, f);
 
     nTotal_ = x.size();
 
@@ -237,8 +235,6 @@ Foam::particleCloud::particleCloud
         }
     };
     checkSize("d", d.size());
-    if (hasU_) checkSize("U", U.size());
-    if (hasF_) checkSize("f", f.size());
 
     forAll(d, i)
     {
@@ -311,8 +307,30 @@ Foam::particleCloud::particleCloud
     cells_ = labelList(UIndirectList<label>(allCells, index_));
     positions_ = subset(x, index_);
     d_ = subset(d, index_);
-    if (hasU_) U_ = subset(U, index_);
-    if (hasF_) f_ = subset(f, index_);
+    x.clear();
+    d.clear();
+
+    if (readU)
+    {
+        vectorField U;
+        hasU_ = readField(word("U"), false, U);
+        if (hasU_)
+        {
+            checkSize("U", U.size());
+            U_ = subset(U, index_);
+        }
+    }
+    if (readF)
+    {
+        vectorField f;
+        hasF_ = readField(word("f"), false, f);
+        if (hasF_)
+        {
+            checkSize("f", f.size());
+            f_ = subset(f, index_);
+        }
+    }
+    readTime_ += clock.timeIncrement();
 }
 
 
