@@ -16,3 +16,9 @@ def foam_env() -> dict[str, str]:
     if shutil.which("diffusionAggregate") is None:
         pytest.fail("diffusionAggregate is not built: run ./Allwmake first")
     return env
+
+
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """A run that collected no tests fails (pytest's exit 5 would otherwise pass CI)."""
+    if exitstatus == pytest.ExitCode.NO_TESTS_COLLECTED:
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
