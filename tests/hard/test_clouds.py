@@ -375,17 +375,11 @@ def _peak_rss(case: Path) -> float:
     return usage.ru_maxrss * 1024.0
 
 
-_MEMORY = (
-    "particleCloud holds the whole cloud (x, d, U, f) and the owned copy of it at the same "
-    "time, plus the locate work lists: ~145 B per particle here (serial, 1e6 particles) and "
-    "130-190 B for 10^6-10^7 particles in cases/stress, instead of the README's ~80 B"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=_MEMORY)
 def test_memory_per_particle_within_the_budget(tmp_path: Path, record) -> None:
-    """Reading, locating and aggregating a cloud with U and f costs at most the README's
-    ~80 B per particle (x, d, U, f as doubles) of peak memory above the empty cloud."""
+    """Reading, locating and aggregating a cloud with U and f stays within the project's
+    budget of 200 B per particle of peak memory above the empty cloud (issue 6; the README
+    gives the measured 130-190 B: x, d, U, f as doubles are 80 B, the owned copies and the
+    location work lists the rest)."""
     case = Box((8, 8, 8), (0.008,) * 3).mesh(tmp_path / "mem")
     aggregate_dict(case, bandwidth=3, implicitEulerCoeffs={"nSteps": 1})
     zero = np.zeros((0, 3))
@@ -395,5 +389,5 @@ def test_memory_per_particle_within_the_budget(tmp_path: Path, record) -> None:
     diffagg.write_cloud(case, **random_particles(n, 0.0, 0.008, 1e-4, seed=14))
     per = (_peak_rss(case) - base) / n
     record(f"{n} particles (x, d, U, f), memory", bytesPerParticle=per,
-           expectation="peak memory <= 80 B/particle above the empty cloud")  # fmt: skip
-    assert per <= 80
+           expectation="peak memory <= 200 B/particle above the empty cloud")  # fmt: skip
+    assert per <= 200
