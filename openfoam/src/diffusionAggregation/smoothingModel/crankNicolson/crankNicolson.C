@@ -11,7 +11,6 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "crankNicolson.H"
-#include "fvmSup.H"
 #include "addToRunTimeSelectionTable.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
@@ -54,29 +53,7 @@ Foam::label Foam::smoothingModels::crankNicolson::smooth
     const scalar tau
 ) const
 {
-    const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, nSteps_/tau);
-
-    label nIter = 0;
-    for (label step = 0; step < nSteps_; ++step)
-    {
-        const scalarField rhs
-        (
-            rDeltaT.value()*psi.primitiveField()
-          + 0.5*fvcLaplacian(gammaf, psi)().primitiveField()
-        );
-
-        tmp<fvScalarMatrix> storage;
-        fvScalarMatrix& eqn =
-            implicitOperator(gammaf, psi, rDeltaT, 0.5, storage);
-        eqn.source() = rhs*mesh_.V().field();
-
-        nIter += solveConservative
-        (
-            eqn, psi, gammaf, rhs, rDeltaT.value(), 0.5
-        );
-    }
-
-    return nIter;
+    return thetaSteps(psi, gammaf, tau, nSteps_, 0.5);
 }
 
 

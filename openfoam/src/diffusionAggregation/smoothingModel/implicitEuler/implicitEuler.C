@@ -11,7 +11,6 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "implicitEuler.H"
-#include "fvmSup.H"
 #include "addToRunTimeSelectionTable.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
@@ -60,7 +59,7 @@ Foam::label Foam::smoothingModels::implicitEuler::smooth
     const scalar tau
 ) const
 {
-    return implicitEulerSteps(psi, gammaf, tau, nSteps_);
+    return thetaSteps(psi, gammaf, tau, nSteps_, 1.0);
 }
 
 

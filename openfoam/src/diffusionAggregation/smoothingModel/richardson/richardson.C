@@ -50,7 +50,7 @@ Foam::label Foam::smoothingModels::richardson::euler
     const label n
 ) const
 {
-    return implicitEulerSteps(psi, gammaf, tau, n);
+    return thetaSteps(psi, gammaf, tau, n, 1.0);
 }
 
 

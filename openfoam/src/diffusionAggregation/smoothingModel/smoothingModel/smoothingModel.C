@@ -66,25 +66,17 @@ Foam::smoothingModel::smoothingModel
     matrices_(),
     matrixRDeltaT_(),
     matrixTheta_(),
-    matrixPsi_(nullptr)
+    matrixPsi_(nullptr),
+    linearMatrix_(false)
 {
     if (dict.found("solver"))
     {
         solverDict_.merge(dict.subDict("solver"));
     }
 
-    // Fail now, not after the cloud is read, on a bad scheme: construct it
-    // (the selection tables name the valid interpolation and snGrad schemes)
-    IStringStream is(laplacian_);
-    const word gauss(is);
-    if (gauss != "Gauss")
-    {
-        FatalIOErrorInFunction(dict)
-            << "laplacian must be 'Gauss <interpolation> <snGrad>', got \""
-            << laplacian_ << "\"" << exit(FatalIOError);
-    }
-    // Name the bad word and the valid ones (OpenFOAM's own message from a
-    // string stream comes out empty)
+    // Fail now, not after the cloud is read, on a bad scheme: check each
+    // word against its selection table (OpenFOAM's own message from a
+    // string stream comes out empty), then construct it
     wordList words;
     {
         IStringStream ws(laplacian_);
@@ -95,6 +87,12 @@ Foam::smoothingModel::smoothingModel
             if (tok.isWord()) words.append(tok.wordToken());
             if (ws.eof()) break;
         }
+    }
+    if (words.empty() || words[0] != "Gauss")
+    {
+        FatalIOErrorInFunction(dict)
+            << "laplacian must be 'Gauss <interpolation> <snGrad>', got \""
+            << laplacian_ << "\"" << exit(FatalIOError);
     }
     if (words.size() >= 2)
     {
@@ -122,6 +120,10 @@ Foam::smoothingModel::smoothingModel
 
     IStringStream all(laplacian_);
     (void)fv::laplacianScheme<scalar, scalar>::New(mesh_, all);
+
+    linearMatrix_ =
+        words.size() == 3
+     && (words[2] == "uncorrected" || words[2] == "orthogonal");
 }
 
 
@@ -192,17 +194,7 @@ Foam::label Foam::smoothingModel::solveConservative
 
 bool Foam::smoothingModel::matrixIsLinear() const
 {
-    IStringStream is(laplacian_);
-    wordList words;
-    while (is.good())
-    {
-        token tok(is);
-        if (tok.isWord()) words.append(tok.wordToken());
-        if (is.eof()) break;
-    }
-    return
-        words.size() == 3
-     && (words[2] == "uncorrected" || words[2] == "orthogonal");
+    return linearMatrix_;
 }
 
 
@@ -252,12 +244,13 @@ Foam::fvScalarMatrix& Foam::smoothingModel::implicitOperator
 }
 
 
-Foam::label Foam::smoothingModel::implicitEulerSteps
+Foam::label Foam::smoothingModel::thetaSteps
 (
     volScalarField& psi,
     const surfaceScalarField& gammaf,
     const scalar tau,
-    const label n
+    const label n,
+    const scalar theta
 ) const
 {
     const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, n/tau);
@@ -265,16 +258,20 @@ Foam::label Foam::smoothingModel::implicitEulerSteps
     label nIter = 0;
     for (label step = 0; step < n; ++step)
     {
-        const scalarField rhs(rDeltaT.value()*psi.primitiveField());
+        scalarField rhs(rDeltaT.value()*psi.primitiveField());
+        if (theta < 1)
+        {
+            rhs += (1 - theta)*fvcLaplacian(gammaf, psi)().primitiveField();
+        }
 
         tmp<fvScalarMatrix> storage;
         fvScalarMatrix& eqn =
-            implicitOperator(gammaf, psi, rDeltaT, 1.0, storage);
+            implicitOperator(gammaf, psi, rDeltaT, theta, storage);
         eqn.source() = rhs*mesh_.V().field();
 
         nIter += solveConservative
         (
-            eqn, psi, gammaf, rhs, rDeltaT.value(), 1.0
+            eqn, psi, gammaf, rhs, rDeltaT.value(), theta
         );
     }
 

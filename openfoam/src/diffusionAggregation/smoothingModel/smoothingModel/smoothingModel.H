@@ -105,6 +105,10 @@ protected:
         mutable DynamicList<scalar> matrixTheta_;
         mutable const volScalarField* matrixPsi_;
 
+        //- The Laplacian scheme has no explicit correction (uncorrected or
+        //  orthogonal snGrad): its matrix does not depend on the field
+        bool linearMatrix_;
+
 
     // Protected Member Functions
 
@@ -154,13 +158,15 @@ protected:
             tmp<fvScalarMatrix>& storage
         ) const;
 
-        //- n implicit Euler steps of tau/n; returns the iterations
-        label implicitEulerSteps
+        //- n theta-scheme steps of tau/n (theta = 1: implicit Euler,
+        //  0.5: Crank-Nicolson); returns the iterations
+        label thetaSteps
         (
             volScalarField& psi,
             const surfaceScalarField& gammaf,
             const scalar tau,
-            const label n
+            const label n,
+            const scalar theta
         ) const;
 
         //- Read nSteps from the coefficients (default dflt); fatal below
