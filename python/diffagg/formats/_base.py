@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._cloud import Cloud, _check
-from .._exceptions import ConfigError, PathLike, ReadError
+from .._exceptions import ConfigError, PathLike, ReadError, WriteError
 
 __all__ = [
     "UNIT_STYLES",
@@ -20,6 +20,7 @@ __all__ = [
     "find_format",
     "make_snapshot",
     "register_format",
+    "single_snapshot",
     "unit_scales",
 ]
 
@@ -55,6 +56,20 @@ class Snapshot(Cloud):
         if self.step is not None:
             return str(self.step)
         return "0"
+
+
+def single_snapshot(path: Path, snapshots: Snapshot | Sequence[Snapshot], what: str) -> Snapshot:
+    """The one snapshot a single-snapshot format (``what``, e.g. "a CSV file") can hold.
+
+    Raises
+    ------
+    WriteError
+        If ``snapshots`` holds more or fewer than one.
+    """
+    items = [snapshots] if isinstance(snapshots, Snapshot) else list(snapshots)
+    if len(items) != 1:
+        raise WriteError(path, f"{what} holds one snapshot, got {len(items)}")
+    return items[0]
 
 
 def format_time(value: float) -> str:

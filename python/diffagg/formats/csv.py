@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .._exceptions import PathLike, ReadError, WriteError
-from ._base import Snapshot, make_snapshot, register_format
+from ._base import Snapshot, make_snapshot, register_format, single_snapshot
 
 __all__ = ["read", "write"]
 
@@ -173,10 +173,7 @@ def write(path: PathLike, snapshots: Snapshot | Sequence[Snapshot]) -> Path:
         The path written.
     """
     path = Path(path)
-    items = [snapshots] if isinstance(snapshots, Snapshot) else list(snapshots)
-    if len(items) != 1:
-        raise WriteError(path, f"a CSV file holds one snapshot, got {len(items)}")
-    snap = items[0]
+    snap = single_snapshot(path, snapshots, "a CSV file")
     n = len(snap)
     cols = ["id", "x [m]", "y [m]", "z [m]", "d [m]"]
     table = [snap.ids if snap.ids is not None else np.arange(n), *snap.positions.T, snap.diameters]

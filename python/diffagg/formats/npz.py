@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from .._exceptions import PathLike, ReadError, WriteError
-from ._base import Snapshot, make_snapshot, register_format
+from ._base import Snapshot, make_snapshot, register_format, single_snapshot
 
 __all__ = ["read", "write"]
 
@@ -74,10 +74,7 @@ def write(path: PathLike, snapshots: Snapshot | Sequence[Snapshot]) -> Path:
         The path written.
     """
     path = Path(path)
-    items = [snapshots] if isinstance(snapshots, Snapshot) else list(snapshots)
-    if len(items) != 1:
-        raise WriteError(path, f"an .npz file holds one snapshot, got {len(items)}")
-    snap = items[0]
+    snap = single_snapshot(path, snapshots, "an .npz file")
     arrays: dict[str, Any] = {"positions": snap.positions, "diameters": snap.diameters}
     for key in ("velocities", "forces", "ids"):
         if getattr(snap, key) is not None:
