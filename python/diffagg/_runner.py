@@ -85,6 +85,24 @@ def _runner_classes() -> tuple[type, type]:
     return Runner, Machine
 
 
+def _stop_pyfoam_timers(thread: Any) -> None:
+    """Cancel PyFoam's stop-file timer for good.
+
+    PyFoam's ``checkForStopFile`` re-arms its own (non-daemon) ``threading.Timer``; when it
+    fires while the run ends, its ``stopTimer()`` cancels the old timer and the new one keeps
+    ticking, so the interpreter never exits (a pytest run hung after its summary). Cancel, let
+    a running callback finish, and repeat until no new timer has appeared.
+    """
+    while True:
+        timer = getattr(thread, "timer2", None)
+        if timer is None:
+            return
+        timer.cancel()
+        timer.join()
+        if getattr(thread, "timer2", None) is timer:
+            return
+
+
 def run_application(
     case: PathLike,
     app: str,
@@ -151,6 +169,7 @@ def run_application(
         )
         runner.run.isLinux = False  # PyFoam's memory sampler prints noise for short programs
         runner.start()
+        _stop_pyfoam_timers(runner.run)
         pyfoam_log = Path(runner.logFile).resolve()
     except OSError as exc:
         raise FoamError(app, None, f"cannot run in case {case}: {exc}") from None
