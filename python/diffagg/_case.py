@@ -277,10 +277,39 @@ def write_decompose_par_dict(
     return write_dictionary(case / "system" / "decomposeParDict", content)
 
 
+_PYFOAM_QUIET = False
+
+
+def _quiet_pyfoam_parser() -> None:
+    """Keep PyFoam's dictionary parser from writing its table cache into TMPDIR.
+
+    PyFoam's ``PlyParser`` has PLY write ``PlyParser_FoamFileParser_parsetab.py`` into a
+    ``PyFoam_<user>`` folder it creates in TMPDIR. The tables are rebuilt in memory instead
+    (tens of ms a dictionary), so reading a case writes nothing outside it.
+    """
+    global _PYFOAM_QUIET
+    if _PYFOAM_QUIET:
+        return
+    import tempfile
+
+    from PyFoam.Basics import PlyParser
+
+    build = PlyParser.yacc.yacc
+
+    def yacc_in_memory(*args: Any, **kw: Any) -> Any:
+        kw.update(write_tables=False, debug=False)
+        return build(*args, **kw)
+
+    PlyParser.yacc.yacc = yacc_in_memory
+    PlyParser.getUserTempDir = tempfile.gettempdir  # the folder is no longer written to
+    _PYFOAM_QUIET = True
+
+
 def _parsed(path: Path) -> Any:
     from PyFoam.Error import PyFoamException
     from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
 
+    _quiet_pyfoam_parser()
     try:
         return ParsedParameterFile(str(path), noHeader=False)
     except (PyFoamException, OSError) as exc:

@@ -112,7 +112,8 @@ def foam_environment() -> dict[str, str]:
                 f"tree (no etc/controlDict); rerun ./Allwmake"
             )
     _add_project_paths(env)
-    # PyFoam's parallel runner picks the mpirun flavour from WM_MPLIB
+    # OpenFOAM's own scripts (and PyFoam's runners, for users who drive cases with them)
+    # pick the mpirun flavour from WM_MPLIB
     env.setdefault("WM_MPLIB", "SYSTEMOPENMPI")
     env.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
     if getattr(os, "geteuid", lambda: -1)() == 0:

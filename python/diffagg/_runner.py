@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 import os
 import re
-import shlex
 import shutil
+import subprocess
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -34,6 +34,7 @@ __all__ = [
     "read_field",
     "read_summary",
     "run_aggregate",
+    "command_line",
     "run_application",
 ]
 
@@ -67,40 +68,16 @@ def fatal_text(log: str, tail: int = 20) -> str:
     return _RANK_PREFIX.sub("", block).strip()
 
 
-def _runner_classes() -> tuple[type, type]:
-    """PyFoam's runner and MPI launcher, adapted: no ``<case>.foam`` file, root-safe mpirun."""
-    from PyFoam.Execution.BasicRunner import BasicRunner
-    from PyFoam.Execution.ParallelExecution import LAMMachine
-    from PyFoam.RunDictionary.SolutionDirectory import SolutionDirectory
+def command_line(app: str, args: Sequence[str] = (), nprocs: int = 1) -> list[str]:
+    """The argument list that runs ``app`` serial or on ``nprocs`` MPI ranks.
 
-    class Runner(BasicRunner):  # type: ignore[misc]
-        def getSolutionDirectory(self, archive: Any = None) -> Any:
-            return SolutionDirectory(self.dir, archive=archive, parallel=True, paraviewLink=False)
-
-    class Machine(LAMMachine):  # type: ignore[misc]
-        def buildMPIrun(self, argv: list[str], expandApplication: bool = True) -> list[str]:
-            cmd = list(super().buildMPIrun(argv, expandApplication))
-            return cmd[:1] + list(MPI_FLAGS) + cmd[1:]
-
-    return Runner, Machine
-
-
-def _stop_pyfoam_timers(thread: Any) -> None:
-    """Cancel PyFoam's stop-file timer for good.
-
-    PyFoam's ``checkForStopFile`` re-arms its own (non-daemon) ``threading.Timer``; when it
-    fires while the run ends, its ``stopTimer()`` cancels the old timer and the new one keeps
-    ticking, so the interpreter never exits (a pytest run hung after its summary). Cancel, let
-    a running callback finish, and repeat until no new timer has appeared.
+    Parallel: ``mpirun -np <nprocs> --allow-run-as-root --oversubscribe <app> <args> -parallel``.
+    Each argument stays one word: the list goes to the operating system, never to a shell.
     """
-    while True:
-        timer = getattr(thread, "timer2", None)
-        if timer is None:
-            return
-        timer.cancel()
-        timer.join()
-        if getattr(thread, "timer2", None) is timer:
-            return
+    argv = [app, *map(str, args)]
+    if nprocs > 1:
+        argv = ["mpirun", "-np", str(nprocs), *MPI_FLAGS, *argv, "-parallel"]
+    return argv
 
 
 def run_application(
@@ -110,7 +87,11 @@ def run_application(
     nprocs: int = 1,
     log_name: str | None = None,
 ) -> Path:
-    """Run an OpenFOAM program on a case through PyFoam's runner; keep its log in the case.
+    """Run an OpenFOAM program inside a case; keep its log (stdout and stderr) in the case.
+
+    The program is started from an argument list (:func:`command_line`), never through a
+    shell, with the case as its working directory, so that any case path OpenFOAM accepts
+    works and nothing is written outside the case.
 
     Parameters
     ----------
@@ -120,9 +101,8 @@ def run_application(
         Program name (on ``PATH`` in the OpenFOAM environment, see
         :func:`diffagg.foam_environment`).
     args
-        Further arguments (``-case <case>`` is added; ``-parallel`` too when ``nprocs > 1``).
-        Each is passed as one word: PyFoam hands the command line to a shell, so every argument
-        is quoted.
+        Further arguments, each passed as one word (``-parallel`` is added when
+        ``nprocs > 1``).
     nprocs
         Number of MPI ranks; > 1 runs ``mpirun -np nprocs --allow-run-as-root --oversubscribe``.
     log_name
@@ -137,50 +117,37 @@ def run_application(
     ------
     FoamError
         If the program is not found, or fails (non-zero exit status or a FATAL ERROR in its
-        log); carries OpenFOAM's error text.
+        log); carries OpenFOAM's error text (bytes that are not UTF-8 are replaced, not lost).
     """
     case = Path(case).resolve()
     apply_foam_environment()
-    if shutil.which(app) is None:
-        raise FoamError(
-            app,
-            None,
-            f"{app} not found on PATH; run ./Allwmake (or source the OpenFOAM environment)",
-        )
+    for program in [app] + (["mpirun"] if nprocs > 1 else []):
+        if shutil.which(program) is None:
+            raise FoamError(
+                app,
+                None,
+                f"{program} not found on PATH; run ./Allwmake (or source the OpenFOAM environment)",
+            )
     if not case.is_dir():
         raise FoamError(app, None, f"case folder {case} does not exist")
     log = case / (log_name or f"log.{app}")
-    # No -case: the program runs inside the case (PyFoam would read a quoted -case back
-    # literally), so a case path needing shell quoting works too
-    argv = [shlex.quote(a) for a in [app, *map(str, args)]]
-    Runner, Machine = _runner_classes()
-    lam = Machine(nr=nprocs) if nprocs > 1 else None
     # Run inside the case: some programs (polyDualMesh, surfaceFeatures...) write into the
     # working directory, and nothing may land outside the case
-    previous = os.getcwd()
-    os.chdir(case)
     try:
-        runner = Runner(
-            argv=argv,
-            silent=True,
-            logname=log.name,
-            lam=lam,
-            writeState=False,
-        )
-        runner.run.isLinux = False  # PyFoam's memory sampler prints noise for short programs
-        runner.start()
-        _stop_pyfoam_timers(runner.run)
-        pyfoam_log = Path(runner.logFile).resolve()
+        with open(log, "wb") as out:
+            returncode = subprocess.run(
+                command_line(app, args, nprocs),
+                cwd=case,
+                env={**os.environ, "PWD": str(case)},  # OpenFOAM's cwd() trusts PWD
+                stdin=subprocess.DEVNULL,
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                check=False,
+            ).returncode
     except OSError as exc:
         raise FoamError(app, None, f"cannot run in case {case}: {exc}") from None
-    finally:
-        os.chdir(previous)
-    if pyfoam_log.is_file():
-        pyfoam_log.replace(log)
-    # PyFoam's FoamThread keeps the subprocess.Popen as .run; its own returncode is set late
-    returncode = runner.run.run.wait()
-    if returncode != 0 or not runner.runOK():
-        text = log.read_text(errors="replace") if log.is_file() else ""
+    text = log.read_text(errors="replace")
+    if returncode != 0 or _FATAL.search(text):
         raise FoamError(app, log, fatal_text(text) or "(empty log)", returncode)
     return log
 

@@ -626,7 +626,7 @@ def snapshot_utility(work: Path) -> dict[str, str]:
     for name, sub in (("PATH", "bin"), ("LD_LIBRARY_PATH", "lib")):
         parts = [p for p in env.get(name, "").split(os.pathsep) if p and p != str(folder / sub)]
         env[name] = os.pathsep.join([str(folder / sub), *parts])
-    # children started through diffagg's runner (PyFoam) inherit os.environ
+    # children started through diffagg's runner inherit os.environ
     os.environ.update({k: v for k, v in env.items() if k != "OMP_NUM_THREADS"})
     digest = hashlib.sha256((folder / "lib" / lib.name).read_bytes()).hexdigest()[:12]
     built = datetime.datetime.fromtimestamp(lib.stat().st_mtime).astimezone()

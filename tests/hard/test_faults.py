@@ -249,24 +249,20 @@ def test_nothing_hidden_in_a_case_path_is_executed(tmp_path: Path, monkeypatch, 
     assert not list(tmp_path.rglob("PWNED"))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "run_application shlex-quotes every argument for PyFoam's shell, but PyFoam's BasicRunner "
-    "also reads -case back from argv literally (quotes included): 'Solution directory ... does "
-    "not exist' -- any case path that needs quoting cannot be run, and the PyFoam exception "
-    "escapes instead of a diffagg error"))  # fmt: skip
-@pytest.mark.parametrize("name", HOSTILE[:2])
+# Shell syntax without whitespace or quotes, which OpenFOAM's fileName rejects
+SHELL_SYNTAX = ["c;touch_PWNED", "c$(touch_PWNED)", "c`touch_PWNED`", "c&&x|y>z*", "c\\x#!~"]
+
+
+@pytest.mark.parametrize("name", SHELL_SYNTAX)
 def test_case_path_with_shell_syntax_runs(tmp_path: Path, monkeypatch, name: str) -> None:
-    """A case folder named with shell syntax (valid for OpenFOAM) runs like any other,
-    serial and on 2 ranks."""
+    """A case folder named with shell syntax (valid for OpenFOAM: no whitespace) runs like any
+    other, serial and on 2 ranks."""
     monkeypatch.chdir(tmp_path)
     case = _tiny_case(tmp_path / name)
     for nprocs in (1, 2):
         assert diffagg.run_aggregate(case, nprocs=nprocs)["particles"]["located"] == 10
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "PyFoam's FoamThread starts every program with subprocess.Popen(cmdline, shell=True): the "
-    "user's strings (case path, -time, field names) go through /bin/sh, quoted"))  # fmt: skip
 def test_runner_never_uses_a_shell(tmp_path: Path, monkeypatch) -> None:
     """Every process the runner starts (serial and mpirun) is started from an argument list,
     never through a shell."""
@@ -308,7 +304,6 @@ diffagg.run_aggregate(case, nprocs=2)
 diffagg.cell_volumes(case)
 diffagg.read_field(case, "0", "alpha.particles")
 print("DONE", flush=True)
-os._exit(0)  # PyFoam's self-rearming stop-file Timer can keep a normal exit waiting
 """
 
 
@@ -345,17 +340,11 @@ def test_runner_writes_nothing_in_cwd_or_next_to_the_case(outside) -> None:
     assert outside["parent"] == ["case"]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "PyFoam logs every run it starts to ~/.pyFoam/log/general (3.7 MB here after a day of "
-    "tests)"))  # fmt: skip
 def test_runner_writes_nothing_in_home(outside) -> None:
     """HOME is untouched by the runner (serial and 2 ranks) and the geometry helpers."""
     assert outside["home"] == []
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "PyFoam leaves its parser table PlyParser_FoamFileParser_parsetab.py and a PyFoam_<user> "
-    "folder in TMPDIR (used to read diffusionAggregateDict / decomposeParDict)"))  # fmt: skip
 def test_runner_writes_nothing_in_tmpdir(outside) -> None:
     """After run_aggregate (serial and 2 ranks) and the geometry helpers, TMPDIR is as it was
     (temporary scratch cases are removed)."""

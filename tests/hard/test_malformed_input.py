@@ -266,10 +266,6 @@ def test_bad_input_in_parallel(case: Path, what: str) -> None:
     fails(case, *phrases, nprocs=2)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "diffagg's runner reads the program output through PyFoam, which decodes it as UTF-8: "
-    "OpenFOAM echoes the raw bytes of a bad binary block, PyFoam fails to decode them, sends "
-    "SIGINT to the utility (exit -2) and the FoamError keeps only '--> FOAM FATAL IO ERROR:'"))  # fmt: skip
 def test_error_text_survives_binary_bytes_in_the_message(case: Path) -> None:
     """When OpenFOAM's error message quotes raw binary bytes, the Python runner still reports
     the whole error (naming the file) and the utility's own exit status 1."""
