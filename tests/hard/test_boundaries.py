@@ -113,10 +113,10 @@ def test_particles_on_processor_faces_edges_vertices(tmp_path, record) -> None:
     assert max(errs.values()) <= 1e-12, errs
 
 
-def _cyclic_run(case: Path, x: np.ndarray) -> np.ndarray:
+def _cyclic_run(case: Path, x: np.ndarray, nprocs: int = 1) -> np.ndarray:
     diffagg.write_cloud(case, x, np.full(len(x), D_P))
     aggregate_dict(case, bandwidth=3, outputs=["alpha"], solver=tight_solver(1e-15))
-    diffagg.run_aggregate(case)
+    assert diffagg.run_aggregate(case, nprocs=nprocs)["particles"]["located"] == len(x)
     return diffagg.read_field(case, "0", ALPHA).reshape(N, N, N)  # [z, y, x]
 
 
@@ -139,20 +139,32 @@ def test_translation_invariance_on_a_cyclic_box(tmp_path, record) -> None:
     assert worst <= 1e-12
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "cellLocator does not wrap across cyclic patches: a particle at x = L is nudged out of the "
-    "mesh and retried with the sign pattern (-,-,-), so it lands in cell n-1 and its y and z "
-    "owners flip too, instead of being owned like its periodic image at x = 0"))  # fmt: skip
-def test_particle_on_cyclic_patch_owned_like_its_periodic_image(tmp_path) -> None:
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_particle_on_cyclic_patch_owned_like_its_periodic_image(tmp_path, record, nprocs) -> None:
     """On a cyclic box x = 0 and x = L are the same point: particles given at x = L (and on
-    y/z grid lines) yield exactly the field of the same particles given at x = 0."""
+    y/z grid lines) yield exactly the field of the same particles given at x = 0, and
+    particles a little outside a periodic side are wrapped to their image -- serial, and on 2
+    ranks split across the cyclic patch (processorCyclic faces)."""
     box = Box((N, N, N), (1.0, 1.0, 1.0), cyclic=(True, True, True))
     case = box.mesh(tmp_path / "cyclic")
+    if nprocs > 1:
+        diffagg.write_decompose_par_dict(case, nprocs, "simple", divisions=(2, 1, 1))
     rng = np.random.default_rng(7)
     x0 = rng.integers(0, N, size=(10, 3)) / N
     x0[:, 0] = 0.0
     xL = x0.copy()
     xL[:, 0] = 1.0
-    a0 = _cyclic_run(case, x0)
-    aL = _cyclic_run(case, xL)
+    a0 = _cyclic_run(case, x0, nprocs)
+    aL = _cyclic_run(case, xL, nprocs)
+    # inside by 0.3 cells at y = 0 and z = 0 vs outside by 0.3 cells at y = L, z = -0
+    inner = rng.uniform(0.1, 0.9, size=(10, 3))
+    inner[:, 0] = 0.3 / N
+    outer = inner.copy()
+    outer[:, 0] = 1 + 0.3 / N
+    inner[:5, 1], outer[:5, 1] = 0.0, 1.0
+    ai = _cyclic_run(case, inner, nprocs)
+    ao = _cyclic_run(case, outer, nprocs)
+    record(f"particles on / past cyclic patches, {nprocs} rank(s)", alpha_min=a0.min(),
+           alpha_max=a0.max(), imageError=max(rel_diff(aL, a0), rel_diff(ao, ai)))  # fmt: skip
     assert rel_diff(aL, a0) <= 1e-12
+    assert rel_diff(ao, ai) <= 1e-12

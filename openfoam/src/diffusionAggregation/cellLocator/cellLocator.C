@@ -14,6 +14,105 @@ License
 #include "Pstream.H"
 #include "ops.H"
 #include "Random.H"
+#include "coupledPolyPatch.H"
+#include "processorPolyPatch.H"
+#include "ListOps.H"
+
+// * * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+// Separation vectors of the translational coupled patches (cyclic, and
+// processorCyclic in parallel), both signs, gathered from every rank
+static vectorField cyclicSeparations(const polyMesh& mesh, const scalar tol)
+{
+    DynamicList<vector> seps;
+    const auto addUnique = [&](const vector& s)
+    {
+        if (mag(s) <= tol) return;
+        for (const vector& t : seps)
+        {
+            if (mag(t - s) <= tol) return;
+        }
+        seps.append(s);
+    };
+
+    for (const polyPatch& pp : mesh.boundaryMesh())
+    {
+        const auto* cpp = isA<coupledPolyPatch>(pp);
+        if (!cpp || !cpp->separated()) continue;
+        // plain processor patches have no separation; processorCyclic do
+        for (const vector& s : cpp->separation())
+        {
+            addUnique(s);
+            addUnique(-s);
+        }
+    }
+
+    List<vectorField> all(Pstream::nProcs());
+    all[Pstream::myProcNo()] = seps;
+    Pstream::gatherList(all);
+    Pstream::scatterList(all);
+
+    seps.clear();
+    for (const vectorField& f : all)
+    {
+        for (const vector& s : f) addUnique(s);
+    }
+    return vectorField(seps);
+}
+
+
+// Sums of one, two and three separations (no vector with its opposite or
+// twice), in that order, without duplicates
+static vectorField periodicShifts(const vectorField& seps, const scalar tol)
+{
+    DynamicList<vector> shifts;
+    const auto addUnique = [&](const vector& s)
+    {
+        if (mag(s) <= tol) return;
+        for (const vector& t : shifts)
+        {
+            if (mag(t - s) <= tol) return;
+        }
+        shifts.append(s);
+    };
+    const auto independent = [&](const vector& a, const vector& b)
+    {
+        return mag(a - b) > tol && mag(a + b) > tol;
+    };
+
+    for (const vector& a : seps) addUnique(a);
+    forAll(seps, i)
+    {
+        for (label j = i + 1; j < seps.size(); ++j)
+        {
+            if (independent(seps[i], seps[j])) addUnique(seps[i] + seps[j]);
+        }
+    }
+    forAll(seps, i)
+    {
+        for (label j = i + 1; j < seps.size(); ++j)
+        {
+            if (!independent(seps[i], seps[j])) continue;
+            for (label k = j + 1; k < seps.size(); ++k)
+            {
+                if
+                (
+                    independent(seps[i], seps[k])
+                 && independent(seps[j], seps[k])
+                )
+                {
+                    addUnique(seps[i] + seps[j] + seps[k]);
+                }
+            }
+        }
+    }
+    return vectorField(shifts);
+}
+
+} // End namespace Foam
 
 // * * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * //
 
@@ -21,7 +120,8 @@ Foam::cellLocator::cellLocator(const polyMesh& mesh)
 :
     mesh_(mesh),
     h_(1e-9*mag(mesh.bounds().span())),
-    localBb_(mesh.points(), false)
+    localBb_(mesh.points(), false),
+    shifts_(periodicShifts(cyclicSeparations(mesh, h_), h_))
 {
     localBb_.inflate(1e-6);
     localBb_.min() -= vector::uniform(4*h_);
@@ -55,11 +155,37 @@ Foam::cellLocator::cellLocator(const polyMesh& mesh)
 }
 
 
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+Foam::label Foam::cellLocator::findCell(const point& p) const
+{
+    if (!tree_.valid() || !localBb_.contains(p))
+    {
+        return -1;
+    }
+    // Face planes first: cheap, and for a point inside all the inner
+    // half-spaces of a cell's faces, certain (that is the cell's kernel).
+    // Otherwise the tet decomposition.
+    const label celli = tree_->findInside(p);
+    return celli >= 0 ? celli : mesh_.findCell(p, polyMesh::CELL_TETS);
+}
+
+
+void Foam::cellLocator::reduceOwners(labelList& owner)
+{
+    if (Pstream::parRun())
+    {
+        Pstream::listCombineGather(owner, minEqOp<label>());
+        Pstream::listCombineScatter(owner);
+    }
+}
+
+
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
 Foam::labelList Foam::cellLocator::locate
 (
-    const UList<point>& points,
+    UList<point>& points,
     boolList& located
 ) const
 {
@@ -100,29 +226,49 @@ Foam::labelList Foam::cellLocator::locate
 
         forAll(todo, i)
         {
-            const point p(points[todo[i]] + nudge);
-
-            if (tree_.valid() && localBb_.contains(p))
+            candidate[i] = findCell(points[todo[i]] + nudge);
+            if (candidate[i] >= 0)
             {
-                // Face planes first: cheap, and for a point inside all the
-                // inner half-spaces of a cell's faces, certain (that is
-                // the cell's kernel).  Otherwise the tet decomposition.
-                candidate[i] = tree_->findInside(p);
-                if (candidate[i] < 0)
-                {
-                    candidate[i] = mesh_.findCell(p, polyMesh::CELL_TETS);
-                }
-                if (candidate[i] >= 0)
-                {
-                    owner[i] = myProc;
-                }
+                owner[i] = myProc;
             }
         }
 
-        if (Pstream::parRun())
+        reduceOwners(owner);
+
+        // Not in any cell: the periodic images, in the same pass.  The
+        // owner code shift*nProcs + rank makes the fewest-shift image win,
+        // then the lowest rank
+        if (shifts_.size())
         {
-            Pstream::listCombineGather(owner, minEqOp<label>());
-            Pstream::listCombineScatter(owner);
+            const label nProcs = Pstream::nProcs();
+            forAll(todo, i)
+            {
+                if (owner[i] != labelMax) continue;
+                const point p(points[todo[i]] + nudge);
+                forAll(shifts_, k)
+                {
+                    const point q(p + shifts_[k]);
+                    const label celli = findCell(q);
+                    if (celli >= 0)
+                    {
+                        candidate[i] = celli;
+                        owner[i] = (k + 1)*nProcs + myProc;
+                        break;
+                    }
+                }
+            }
+            reduceOwners(owner);
+            forAll(todo, i)
+            {
+                if (owner[i] != labelMax && owner[i] >= nProcs)
+                {
+                    if (owner[i] % nProcs == myProc)
+                    {
+                        points[todo[i]] += shifts_[owner[i]/nProcs - 1];
+                    }
+                    owner[i] = owner[i] % nProcs;
+                }
+            }
         }
 
         DynamicList<label> remaining(todo.size());

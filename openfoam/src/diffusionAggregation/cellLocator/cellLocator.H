@@ -32,6 +32,14 @@ Description
     (a reduction over the points still unlocated).  Every rank must call
     locate() with the same points.
 
+    Periodic (translational cyclic) meshes: a point that no cell holds is
+    retried, in the same pass, at its periodic images (the point moved by
+    sums of up to three of the cyclic patches' separation vectors, fewest
+    first).  A point on a cyclic patch, or a little outside it, is thereby
+    owned exactly like its image on the other side, and locate() moves it
+    to that image (the position the seeding needs relative to its cell).
+    Rotational cyclics are not wrapped.
+
 SourceFiles
     cellLocator.C
 
@@ -67,10 +75,23 @@ class cellLocator
         //- Local mesh bounds, grown by a few nudges
         boundBox localBb_;
 
+        //- Periodic shifts: sums of up to three cyclic separation vectors,
+        //  the same on every rank, fewest vectors first
+        vectorField shifts_;
+
         //- Octree of the cells with cached bounding boxes and the face-plane
         //  inside test; points it does not place go to polyMesh's
         //  tet-decomposition search (non-convex cells, warped faces)
         autoPtr<indexedOctree<treeDataCell>> tree_;
+
+
+    // Private Member Functions
+
+        //- The local cell holding p (-1: none on this rank)
+        label findCell(const point& p) const;
+
+        //- Lowest owner code of each point over the ranks
+        static void reduceOwners(labelList& owner);
 
 
 public:
@@ -92,7 +113,12 @@ public:
         //- Locate points (the same list on every rank).
         //  Returns the local cell of each point this rank owns, -1 for the
         //  others; located[i] is true on every rank when some rank owns i.
-        labelList locate(const UList<point>& points, boolList& located) const;
+        //  A point found at a periodic image is moved to that image on
+        //  the rank that owns it.
+        labelList locate(UList<point>& points, boolList& located) const;
+
+        //- The periodic shifts tried for points outside every cell
+        const vectorField& shifts() const { return shifts_; }
 };
 
 
