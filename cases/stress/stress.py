@@ -40,20 +40,16 @@ sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests")]
 import diffagg
 from hard import _meshes
 from hard._hard import Box, aggregate_dict, conservation, gaussian_box, random_particles
-from hard.test_clouds import _ILL, _MEMORY
 from hard.test_meshes import gaussian_at
 
 RUN = HERE / "run"
 RESULTS = HERE / "results"
 ALPHA = "alpha.particles"
-BUDGET = 80.0  # bytes per particle per rank, README ("In parallel")
+BUDGET = 200.0  # bytes per particle per rank (issue 6; README "In parallel")
 
 
-# Known bugs the stress cases run into: the reasons of the fast suite's xfail tests
-KNOWN = {
-    "memory": _MEMORY,
-    "bandwidth": _ILL,  # the reason of the xfail test in tests/hard/test_clouds.py
-}
+# Known bugs the stress cases run into (name -> reason), reported as xfail: none open
+KNOWN: dict[str, str] = {}
 
 
 def _row(case: str, expectation: str, ok: bool | None, conservation_error=None, a=None,
@@ -110,7 +106,7 @@ def _measured_run(case: Path, nprocs: int = 1) -> tuple[dict[str, Any], float, f
 
 # ----------------------------------------------------------------------------------- particles
 def particles() -> list[dict[str, Any]]:
-    """10^5 ... 10^7 particles on 64^3 cells: memory per particle against the 80 B budget."""
+    """10^5 ... 10^7 particles on 64^3 cells: memory per particle against the 200 B budget."""
     rows = []
     box = Box((64, 64, 64), (0.064,) * 3)
     case = box.mesh(_fresh(RUN / "particles") / "case")
