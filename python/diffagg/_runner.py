@@ -30,11 +30,11 @@ from ._foamio import read_vol_field
 __all__ = [
     "cell_centres",
     "cell_volumes",
+    "command_line",
     "output_fields",
     "read_field",
     "read_summary",
     "run_aggregate",
-    "command_line",
     "run_application",
 ]
 
