@@ -8,7 +8,7 @@ lattice (seeded, so every run has the same particles) and settle into a bed
 of about 20 d_p; air enters the bottom at 2.5 m/s (superficial, ~1.9 U_mf).
 
 Usage:
-    makeRun.py --dx 1 --smoothing implicitEuler --end 2 runs/dx1-diffusion
+    makeRun.py --dx 1 --smoothing richardson --end 2 runs/dx1-diffusion
 """
 
 import argparse
@@ -78,7 +78,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run", type=Path)
     ap.add_argument("--dx", type=float, default=1.0, help="cell size / d_p")
-    ap.add_argument("--smoothing", default="implicitEuler")
+    ap.add_argument("--smoothing", default="richardson")
     ap.add_argument("--end", type=float, default=2.0, help="endTime [s]")
     ap.add_argument("--deltaT", type=float, default=1e-4)
     ap.add_argument("--write", type=float, default=0.05, help="writeInterval [s]")
@@ -110,7 +110,7 @@ def main() -> None:
         f.write(")\n")
 
     agg = run / "constant/diffusionAggregateDict"
-    agg.write_text(agg.read_text().replace("implicitEuler;", f"{a.smoothing};", 1))
+    agg.write_text(agg.read_text().replace("richardson;", f"{a.smoothing};", 1))
 
     cd = run / "system/controlDict"
     s = cd.read_text()
