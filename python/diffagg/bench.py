@@ -56,6 +56,11 @@ Byte model of one PCG/DIC iteration on an LDU matrix
     Total ``208 + 48 f`` bytes per cell per iteration (352 B on a hex box). Assembly, the
     initial residual and the conservation correction are not counted, so the bandwidth quoted
     is a lower bound of the traffic really moved.
+
+    One explicit Euler step (the Laplacian in flux form from the matrix coefficients, then
+    ``x += w lap``): zeroing ``lap`` (8), the face loop (16 f, ``lap`` updated in cache) and
+    the update reading ``lap``, ``w`` and ``x`` and writing ``x`` (32): ``40 + 16 f`` bytes per
+    cell per step (88 B on a hex box).
 """
 
 from __future__ import annotations
@@ -100,6 +105,7 @@ __all__ = [
     "build_box",
     "build_tet",
     "exact_box_reference",
+    "explicit_step_bytes_per_cell",
     "main",
     "pcg_dic_bytes_per_cell",
     "relative_l2",
@@ -744,6 +750,7 @@ class Row:
     total: float = math.nan
     aggregation: float = math.nan
     iterations: int = 0
+    explicit_steps: int = 0  # explicit Euler steps, all components
     rss_mb: float = math.nan
     err_alpha: float = math.nan
     err_momentum: float = math.nan
@@ -863,6 +870,8 @@ class Bench:
         row.iterations = int(
             sum(f.get("iterations", 0) for f in summary.get("fields", {}).values())
         )
+        if method.smoothing == "explicitEuler":
+            row.explicit_steps = int(summary.get("nSteps", 0)) * (7 if all_fields else 1)
         self._errors(row, scene, b, all_fields, *self._read_fields(scene, all_fields))
         self.rows.append(row)
         self.log(_row_line(row))
@@ -1078,6 +1087,11 @@ def _log_iterations(log: Path) -> int:
 # --------------------------------------------------------------------------------------------
 
 
+def explicit_step_bytes_per_cell(faces_per_cell: float = HEX_FACES_PER_CELL) -> float:
+    """Bytes moved per cell by one explicit Euler step (see the module notes)."""
+    return 40 + 16 * faces_per_cell
+
+
 def pcg_dic_bytes_per_cell(faces_per_cell: float = HEX_FACES_PER_CELL) -> float:
     """Bytes moved per cell by one PCG/DIC iteration on an LDU matrix (see the module notes)."""
     amul = 24 + 16 * faces_per_cell
@@ -1182,8 +1196,14 @@ def _routes(bench: Bench, quick: bool) -> list[Method]:
             reuse=True,
         )
 
+    explicit = Method(
+        "explicitEuler N=auto (stable limit)",
+        "explicitEuler",
+        smoothing="explicitEuler",
+        n_steps=0,
+    )
     if quick:
-        routes = [BASELINE, ie(6, pcg(1e-4)), ie(6, pcg(1e-3)), ie(6, pcg(1e-2))]
+        routes = [BASELINE, ie(6, pcg(1e-4)), ie(6, pcg(1e-3)), ie(6, pcg(1e-2)), explicit]
     else:
         routes = [
             BASELINE,
@@ -1194,12 +1214,7 @@ def _routes(bench: Bench, quick: bool) -> list[Method]:
             ie(6, pcg(1e-3)),
             ie(6, pcg(1e-2)),
             ie(6, gamg(1e-4)),
-            Method(
-                "explicitEuler N=auto (stable limit)",
-                "explicitEuler",
-                smoothing="explicitEuler",
-                n_steps=0,
-            ),
+            explicit,
             rich(4, pcg(1e-4)),
             rich(4, pcg(1e-4), seeding="firstMoment"),
             ie(4, pcg(1e-4), seeding="firstMoment"),
@@ -1693,6 +1708,21 @@ def _targets(
         )
     # 4. bandwidth
     bpc = pcg_dic_bytes_per_cell(scenes[top.scene].faces_per_cell)
+    if top.explicit_steps and top.smooth > 0:
+        spc = explicit_step_bytes_per_cell(scenes[top.scene].faces_per_cell)
+        gbs = spc * top.cells * top.explicit_steps / top.smooth / 1e9
+        out.append(
+            Target(
+                "smoothing phase ≥ 50 % of the STREAM-triad bandwidth (1 rank vs 1 thread)",
+                f"{gbs:.2f} GB/s of {stream.get(1, nan):.2f} GB/s; model {spc:.0f} B/cell/step, "
+                f"{top.explicit_steps} explicit steps",
+                gbs / stream.get(1, nan),
+                0.5,
+                True,
+                f"{top.scene}, {top.method}",
+                f"{1e9 * top.smooth / (top.cells * top.explicit_steps):.1f} ns per cell-step",
+            )
+        )
     if top.iterations and top.smooth > 0:
         gbs = bpc * top.cells * top.iterations / top.smooth / 1e9
         per_solve = bpc * top.iterations / max(top.solves, 1)

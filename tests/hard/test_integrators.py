@@ -196,3 +196,24 @@ def test_default_scheme_never_negative(scene, record) -> None:
     assert a["negative"]["cells"] == 0
     assert a.get("solverNegativesRemoved", 0) <= 1e-12 * vp
     assert err <= 1e-12
+
+
+@pytest.mark.parametrize("decomposition", ["simple", "manual"])
+def test_explicit_euler_on_two_ranks_equals_the_reference(tmp_path: Path, decomposition) -> None:
+    """explicitEuler (the Laplacian in flux form from the matrix coefficients, processor
+    patches included) gives the independent explicit FV result on 2 ranks -- split in x, or
+    by a random cell-to-rank map -- and conserves to 1e-12 from both sides."""
+    case = BOX.mesh(tmp_path / "box")
+    p = random_particles(200, 0.0, 0.01, D_P, seed=22)
+    diffagg.write_cloud(case, **p)
+    rng = np.random.default_rng(3)
+    diffagg.write_decompose_par_dict(
+        case, 2, decomposition, divisions=(2, 1, 1),
+        cell_decomposition=rng.integers(0, 2, BOX.n_cells) if decomposition == "manual" else None,
+    )  # fmt: skip
+    aggregate_dict(case, bandwidth=B_REL, smoothing="explicitEuler",
+                   explicitEulerCoeffs={"nSteps": 0})  # fmt: skip
+    diffagg.run_aggregate(case, nprocs=2)
+    a = diffagg.read_field(case, "0", ALPHA)
+    assert rel_diff(a, _reference(p, "explicitEuler", N_NEEDED)) <= 1e-12
+    assert max(conservation(case, p).values()) <= 1e-12

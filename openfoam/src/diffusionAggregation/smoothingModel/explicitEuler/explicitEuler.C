@@ -115,11 +115,34 @@ Foam::label Foam::smoothingModels::explicitEuler::smooth
     }
 
     nStepsUsed_ = n;
-    const scalar dt = tau/n;
+
+    if (!matrixIsLinear())
+    {
+        // The explicit non-orthogonal correction is not in the matrix
+        const scalar dt = tau/n;
+        for (label step = 0; step < n; ++step)
+        {
+            psi.primitiveFieldRef() +=
+                dt*fvcLaplacian(gammaf, psi)().primitiveField();
+            psi.correctBoundaryConditions();
+        }
+        return 0;
+    }
+
+    // psi += dt/V*laplacian(psi), the Laplacian in flux form from its
+    // matrix coefficients, assembled once
+    tmp<fvScalarMatrix> tL(fvmLaplacian(gammaf, psi));
+    const scalarField w(tau/n/mesh_.V().field());
+    scalarField lap(psi.size());
     for (label step = 0; step < n; ++step)
     {
-        psi.primitiveFieldRef() +=
-            dt*fvcLaplacian(gammaf, psi)().primitiveField();
+        lap = Zero;
+        addFluxForm(tL(), psi, lap, 1);
+        scalarField& x = psi.primitiveFieldRef();
+        forAll(x, celli)
+        {
+            x[celli] += w[celli]*lap[celli];
+        }
         psi.correctBoundaryConditions();
     }
 

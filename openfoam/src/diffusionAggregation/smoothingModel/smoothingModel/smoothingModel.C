@@ -169,26 +169,128 @@ Foam::label Foam::smoothingModel::solveConservative
     const scalar theta
 ) const
 {
-    // SolverPerformance::debug switches the per-solve line (and only that)
-    const int debug0 = SolverPerformance<scalar>::debug;
-    if (!log_) SolverPerformance<scalar>::debug = 0;
-    const SolverPerformance<scalar> perf = eqn.solve(solverDict_);
-    SolverPerformance<scalar>::debug = debug0;
+    // What fvMatrix<scalar>::solveSegregated (v1912) does (its
+    // addBoundaryDiag/addBoundarySource are protected), without recording
+    // the solver performance in the mesh and with the per-solve log line
+    // under the log switch
+    scalarField saveDiag(eqn.diag());
+    scalarField totalSource(eqn.source());
+    {
+        scalarField& diag = eqn.diag();
+        forAll(psi.boundaryField(), patchi)
+        {
+            const labelUList& fc = mesh_.boundary()[patchi].faceCells();
+            const scalarField& ic = eqn.internalCoeffs()[patchi];
+            const scalarField& bc = eqn.boundaryCoeffs()[patchi];
+            const bool coupled = psi.boundaryField()[patchi].coupled();
+            forAll(fc, i)
+            {
+                diag[fc[i]] += ic[i];
+                if (!coupled)
+                {
+                    totalSource[fc[i]] += bc[i];
+                }
+            }
+        }
+    }
+    const lduInterfaceFieldPtrsList interfaces
+    (
+        psi.boundaryField().scalarInterfaces()
+    );
+
+    const SolverPerformance<scalar> perf = lduMatrix::solver::New
+    (
+        psi.name(),
+        eqn,
+        eqn.boundaryCoeffs(),
+        eqn.internalCoeffs(),
+        interfaces,
+        solverDict_
+    )->solve(psi.primitiveFieldRef(), totalSource);
+
+    if (log_ && SolverPerformance<scalar>::debug)
+    {
+        perf.print(Info.masterStream(mesh_.comm()));
+    }
+
+    eqn.diag() = saveDiag;
+    psi.correctBoundaryConditions();
 
     // Residual of the step per unit volume.  Its volume integral is exactly
-    // rDeltaT*(mass before - mass after), the Laplacians summing to zero:
-    // adding residual/rDeltaT restores the mass to round-off whatever the
-    // solver tolerance.  (fvMatrix::residual() is not used: in v1912 it
-    // counts coupled-patch contributions twice.)
-    const scalarField r
-    (
-        rhs - rDeltaT*psi.primitiveField()
-      + theta*fvcLaplacian(gammaf, psi)().primitiveField()
-    );
+    // rDeltaT*(mass before - mass after), the Laplacian's face fluxes
+    // cancelling in pairs: adding residual/rDeltaT restores the mass to
+    // round-off whatever the solver tolerance.
+    scalarField r(psi.size());
+    if (linearMatrix_)
+    {
+        // The matrix is rDeltaT*V - theta*laplacian: its Laplacian part in
+        // flux form, coefficient times difference (as accurate as
+        // fvc::laplacian, without its face fields)
+        const scalarField& V = mesh_.V().field();
+        r = eqn.source() - rDeltaT*V*psi.primitiveField();
+        addFluxForm(eqn, psi, r, -1);
+        r /= V;
+    }
+    else
+    {
+        // An explicit non-orthogonal correction lags in the matrix source:
+        // the residual of the fully corrected step instead.  (In v1912
+        // fvMatrix::residual() counts coupled-patch contributions twice.)
+        r =
+            rhs - rDeltaT*psi.primitiveField()
+          + theta*fvcLaplacian(gammaf, psi)().primitiveField();
+    }
+
     psi.primitiveFieldRef() += r/rDeltaT;
     psi.correctBoundaryConditions();
 
     return perf.nIterations();
+}
+
+
+void Foam::smoothingModel::addFluxForm
+(
+    const fvScalarMatrix& M,
+    const volScalarField& psi,
+    scalarField& y,
+    const scalar scale
+) const
+{
+    const scalarField& x = psi.primitiveField();
+    const labelUList& l = M.lduAddr().lowerAddr();
+    const labelUList& u = M.lduAddr().upperAddr();
+    const scalarField& upper = M.upper();
+
+    forAll(l, facei)
+    {
+        const scalar flux = scale*upper[facei]*(x[u[facei]] - x[l[facei]]);
+        y[l[facei]] += flux;
+        y[u[facei]] -= flux;
+    }
+    forAll(psi.boundaryField(), patchi)
+    {
+        const fvPatchScalarField& pf = psi.boundaryField()[patchi];
+        const labelUList& fc = mesh_.boundary()[patchi].faceCells();
+        const scalarField& ic = M.internalCoeffs()[patchi];
+        const scalarField& bc = M.boundaryCoeffs()[patchi];
+        if (pf.coupled())
+        {
+            // ic*x - bc*x_neighbour, with ic = bc for a Laplacian
+            const scalarField xn(pf.patchNeighbourField());
+            forAll(fc, i)
+            {
+                const scalar xc = x[fc[i]];
+                y[fc[i]] += scale*(bc[i]*(xc - xn[i]) + (ic[i] - bc[i])*xc);
+            }
+        }
+        else
+        {
+            forAll(fc, i)
+            {
+                y[fc[i]] += scale*(ic[i]*x[fc[i]] - bc[i]);
+            }
+        }
+    }
 }
 
 

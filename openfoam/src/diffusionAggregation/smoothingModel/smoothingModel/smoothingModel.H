@@ -142,6 +142,20 @@ protected:
             const scalar theta
         ) const;
 
+        //- Add scale*(M psi) in flux form, M a Laplacian-type matrix (its
+        //  diagonal the negated sum of its off-diagonals, plus any part
+        //  proportional to the cell volume, which is left out): each face
+        //  adds coefficient*(difference), so the sum over cells is zero to
+        //  round-off and smooth fields lose no digits to cancellation.
+        //  Coupled patches need psi's boundary values up to date.
+        void addFluxForm
+        (
+            const fvScalarMatrix& M,
+            const volScalarField& psi,
+            scalarField& y,
+            const scalar scale
+        ) const;
+
         //- True if the Laplacian scheme has no explicit (non-orthogonal)
         //  correction, so its matrix does not depend on the field
         bool matrixIsLinear() const;
