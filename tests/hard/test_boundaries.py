@@ -83,6 +83,34 @@ def test_particles_on_grid_entities_owned_by_the_documented_rule(tmp_path, recor
     assert dev <= 1e-14
 
 
+@pytest.mark.parametrize("nprocs, method", [(1, None), (2, "simple"), (2, "manual")])
+def test_lattice_search_owns_like_the_octree(tmp_path, nprocs, method) -> None:
+    """On a box mesh the particles are located by lattice arithmetic (summary: search
+    lattice); with 'cellSearch octree' by the octree. Particles on vertices, edges, faces
+    and walls get the same owner cells either way: serial, split in x, and on a random
+    cell-to-rank map (holes in each rank's lattice)."""
+    box = Box((N, N, N), (1.0, 1.0, 1.0))
+    case = box.mesh(tmp_path / "box")
+    x = np.vstack(
+        [_on_grid(60, seed=5, upper=True), np.random.default_rng(5).uniform(0, 1, (40, 3))]
+    )
+    p = _cloud(x, 2)
+    diffagg.write_cloud(case, **p)
+    if method is not None:
+        cells = np.random.default_rng(6).integers(0, nprocs, box.n_cells)
+        diffagg.write_decompose_par_dict(case, nprocs, method, divisions=(2, 1, 1),
+                                         cell_decomposition=cells if method == "manual" else None)  # fmt: skip
+    fields = {}
+    for search in ("auto", "octree"):
+        aggregate_dict(case, bandwidth=3, smoothing="none", outputs=["alpha"], cellSearch=search)
+        s = diffagg.run_aggregate(case, nprocs=nprocs)
+        assert s["particles"]["search"] == ("lattice" if search == "auto" else "octree")
+        assert s["particles"]["located"] == len(x)
+        fields[search] = diffagg.read_field(case, "0", ALPHA)
+    assert np.array_equal(fields["auto"], fields["octree"])
+    assert rel_diff(fields["auto"], box.pcm(x, np.pi / 6 * p["diameters"] ** 3)) <= 1e-14
+
+
 def test_particles_on_processor_faces_edges_vertices(tmp_path, record) -> None:
     """Particles on processor faces, edges and vertices (4 ranks, hierarchical 2 x 2 x 1,
     meeting at the axis x = y = 1/2): every field equal to serial to 1e-10, conservative to

@@ -99,6 +99,7 @@ def test_missing_bandwidth(case: Path) -> None:
         ({"outputs": ["alpha", "X"]}, ["Unknown output", "X", "alpha U F"]),
         ({"outputs": []}, ["outputs"]),
         ({"outsideParticles": "ignore"}, ["outsideParticles", "ignore"]),
+        ({"cellSearch": "brute"}, ["cellSearch must be auto or octree", "brute"]),
         ({"bandwidthMode": "metres"}, ["bandwidthMode", "metres"]),
         ({"diameter": "median"}, ["diameter", "median"]),
         ({"perCellBandwidth": True, "bandwidthMode": "absolute"}, ["perCellBandwidth"]),

@@ -117,7 +117,8 @@ int main(int argc, char *argv[])
             aggregator.cloudName(),
             true,
             true,
-            aggregator.dropOutside()
+            aggregator.dropOutside(),
+            aggregator.latticeSearch()
         );
 
         dictionary particles;
@@ -125,6 +126,7 @@ int main(int argc, char *argv[])
         particles.add("located", returnReduce(cloud.size(), sumOp<label>()));
         particles.add("dropped", cloud.nDropped());
         particles.add("droppedVolume", cloud.droppedVolume());
+        particles.add("search", cloud.search());
         summary.add("particles", particles);
 
         dictionary& timing = summary.subDictOrAdd("timing");

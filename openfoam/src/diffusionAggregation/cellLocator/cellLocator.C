@@ -116,13 +116,23 @@ static vectorField periodicShifts(const vectorField& seps, const scalar tol)
 
 // * * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * //
 
-Foam::cellLocator::cellLocator(const polyMesh& mesh)
+Foam::cellLocator::cellLocator(const polyMesh& mesh, const bool useLattice)
 :
     mesh_(mesh),
     h_(1e-9*mag(mesh.bounds().span())),
     localBb_(mesh.points(), false),
-    shifts_(periodicShifts(cyclicSeparations(mesh, h_), h_))
+    shifts_(periodicShifts(cyclicSeparations(mesh, h_), h_)),
+    lattice_(false),
+    origin_(Zero),
+    delta_(Zero),
+    nLattice_(Zero),
+    latticeCell_()
 {
+    if (useLattice)
+    {
+        detectLattice();
+    }
+
     localBb_.inflate(1e-6);
     localBb_.min() -= vector::uniform(4*h_);
     localBb_.max() += vector::uniform(4*h_);
@@ -132,37 +142,147 @@ Foam::cellLocator::cellLocator(const polyMesh& mesh)
     // search that only some ranks reach (that deadlocks)
     (void)mesh.tetBasePtIs();
 
-    if (mesh.nCells())
+    if (!lattice_)
     {
-        Random rndGen(261782);
-        treeBoundBox overallBb(mesh.points());
-        overallBb = overallBb.extend(rndGen, 1e-4);
-        overallBb.min() -= point::uniform(ROOTVSMALL);
-        overallBb.max() += point::uniform(ROOTVSMALL);
-
-        tree_.reset
-        (
-            new indexedOctree<treeDataCell>
-            (
-                treeDataCell(true, mesh, polyMesh::FACE_PLANES),
-                overallBb,
-                10,     // maxLevel
-                10,     // leafsize
-                3.0     // duplicity
-            )
-        );
+        buildTree();
     }
 }
 
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
+void Foam::cellLocator::buildTree() const
+{
+    if (tree_.valid() || !mesh_.nCells()) return;
+
+    Random rndGen(261782);
+    treeBoundBox overallBb(mesh_.points());
+    overallBb = overallBb.extend(rndGen, 1e-4);
+    overallBb.min() -= point::uniform(ROOTVSMALL);
+    overallBb.max() += point::uniform(ROOTVSMALL);
+
+    tree_.reset
+    (
+        new indexedOctree<treeDataCell>
+        (
+            treeDataCell(true, mesh_, polyMesh::FACE_PLANES),
+            overallBb,
+            10,     // maxLevel
+            10,     // leafsize
+            3.0     // duplicity
+        )
+    );
+}
+
+
+void Foam::cellLocator::detectLattice()
+{
+    const label nCells = mesh_.nCells();
+    if (!nCells) return;
+
+    const pointField& pts = mesh_.points();
+    const faceList& faces = mesh_.faces();
+    const cellList& cells = mesh_.cells();
+    const scalarField& V = mesh_.cellVolumes();
+
+    // Point bounds of every cell; all must be one size and fill their box
+    pointField lo(nCells, point::max);
+    forAll(cells, celli)
+    {
+        if (cells[celli].size() != 6) return;
+        point mn(point::max), mx(point::min);
+        for (const label facei : cells[celli])
+        {
+            for (const label pointi : faces[facei])
+            {
+                mn = min(mn, pts[pointi]);
+                mx = max(mx, pts[pointi]);
+            }
+        }
+        const vector span(mx - mn);
+        if (celli == 0)
+        {
+            delta_ = span;
+            if (cmptMin(delta_) <= 0) return;
+        }
+        const scalar tol = 1e-9*mag(delta_);
+        if
+        (
+            mag(span - delta_) > tol
+         || mag(V[celli] - cmptProduct(delta_)) > 1e-9*cmptProduct(delta_)
+        )
+        {
+            return;
+        }
+        lo[celli] = mn;
+    }
+
+    origin_ = min(lo);
+    point top(max(lo) + delta_);
+    for (direction d = 0; d < vector::nComponents; ++d)
+    {
+        nLattice_[d] = label(std::round((top[d] - origin_[d])/delta_[d]));
+    }
+    const scalar nAll = scalar(nLattice_.x())*nLattice_.y()*nLattice_.z();
+    if (nAll > 8.0*nCells) return;   // too sparse a piece of a lattice
+
+    latticeCell_.setSize(label(nAll), -1);
+    forAll(lo, celli)
+    {
+        labelVector ijk;
+        for (direction d = 0; d < vector::nComponents; ++d)
+        {
+            const scalar s = (lo[celli][d] - origin_[d])/delta_[d];
+            ijk[d] = label(std::round(s));
+            if (mag(s - ijk[d]) > 1e-6 || ijk[d] < 0 || ijk[d] >= nLattice_[d])
+            {
+                latticeCell_.clear();
+                return;
+            }
+        }
+        label& slot =
+            latticeCell_[ijk.x() + nLattice_.x()*(ijk.y() + nLattice_.y()*ijk.z())];
+        if (slot != -1)
+        {
+            latticeCell_.clear();
+            return;
+        }
+        slot = celli;
+    }
+    lattice_ = true;
+}
+
+
 Foam::label Foam::cellLocator::findCell(const point& p) const
 {
-    if (!tree_.valid() || !localBb_.contains(p))
+    if (!mesh_.nCells() || !localBb_.contains(p))
     {
         return -1;
     }
+    if (lattice_)
+    {
+        // The cell whose half-open box [lo, lo + delta) holds p, found
+        // without the octree; points past the lattice's ends go on to it
+        labelVector ijk;
+        bool inRange = true;
+        for (direction d = 0; d < vector::nComponents; ++d)
+        {
+            const scalar s = (p[d] - origin_[d])/delta_[d];
+            ijk[d] = label(std::floor(s));
+            inRange = inRange && s >= 0 && ijk[d] < nLattice_[d];
+        }
+        if (inRange)
+        {
+            // -1: a box of the lattice that is another rank's cell
+            return
+                latticeCell_
+                [
+                    ijk.x() + nLattice_.x()*(ijk.y() + nLattice_.y()*ijk.z())
+                ];
+        }
+    }
+    buildTree();   // (local: no communication)
+
     // Face planes first: cheap, and for a point inside all the inner
     // half-spaces of a cell's faces, certain (that is the cell's kernel).
     // Otherwise the tet decomposition.

@@ -40,6 +40,12 @@ Description
     to that image (the position the seeding needs relative to its cell).
     Rotational cyclics are not wrapped.
 
+    Lattice meshes (blockMesh boxes, and their processor pieces): when every
+    cell is an axis-aligned box of one size (checked from the cell's point
+    bounds and its volume), a point's cell is the box [lo, lo + delta) that
+    holds it, found by arithmetic (a box where this rank has no cell: not
+    here); only points past the lattice's ends go to the octree, built then.
+
 SourceFiles
     cellLocator.C
 
@@ -52,6 +58,7 @@ SourceFiles
 #include "boundBox.H"
 #include "indexedOctree.H"
 #include "treeDataCell.H"
+#include "labelVector.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -79,16 +86,31 @@ class cellLocator
         //  the same on every rank, fewest vectors first
         vectorField shifts_;
 
+        //- Lattice of equal axis-aligned box cells: origin, cell size,
+        //  counts, and the cell at (i, j, k) (-1: none on this rank)
+        bool lattice_;
+        point origin_;
+        vector delta_;
+        labelVector nLattice_;
+        labelList latticeCell_;
+
         //- Octree of the cells with cached bounding boxes and the face-plane
         //  inside test; points it does not place go to polyMesh's
         //  tet-decomposition search (non-convex cells, warped faces)
-        autoPtr<indexedOctree<treeDataCell>> tree_;
+        //  (built on first need on a lattice mesh)
+        mutable autoPtr<indexedOctree<treeDataCell>> tree_;
 
 
     // Private Member Functions
 
         //- The local cell holding p (-1: none on this rank)
         label findCell(const point& p) const;
+
+        //- Build the octree if not yet built
+        void buildTree() const;
+
+        //- Detect a lattice mesh and fill its cell map
+        void detectLattice();
 
         //- Lowest owner code of each point over the ranks
         static void reduceOwners(labelList& owner);
@@ -98,8 +120,9 @@ public:
 
     // Constructors
 
-        //- Construct for a mesh
-        explicit cellLocator(const polyMesh& mesh);
+        //- Construct for a mesh; lattice arithmetic where the mesh allows
+        //  it, unless useLattice is false
+        explicit cellLocator(const polyMesh& mesh, const bool useLattice = true);
 
         //- No copy construct
         cellLocator(const cellLocator&) = delete;
@@ -119,6 +142,9 @@ public:
 
         //- The periodic shifts tried for points outside every cell
         const vectorField& shifts() const { return shifts_; }
+
+        //- True if cells are found by lattice arithmetic
+        bool lattice() const { return lattice_; }
 };
 
 

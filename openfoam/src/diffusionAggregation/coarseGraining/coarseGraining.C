@@ -217,6 +217,7 @@ Foam::coarseGraining::coarseGraining
     doF_(false),
     autoOutputs_(!dict.found("outputs")),
     dropOutside_(false),
+    octreeOnly_(false),
     bandwidth_(dict.get<scalar>("bandwidth")),
     relative_(true),
     useMaxDiameter_(false),
@@ -243,6 +244,7 @@ Foam::coarseGraining::coarseGraining
     }
 
     dropOutside_ = twoWay(dict, "outsideParticles", "error", "drop");
+    octreeOnly_ = twoWay(dict, "cellSearch", "auto", "octree");
 
     if (!(bandwidth_ > 0) || !std::isfinite(bandwidth_))
     {

@@ -35,6 +35,8 @@ Usage
     outputs          (alpha U F);   // any subset; default: alpha, and U, F
                                     // when the cloud has U, f
     outsideParticles error;         // error | drop
+    cellSearch       auto;          // auto (lattice arithmetic on box-cell
+                                    // meshes, else octree) | octree
     bandwidth        6;             // b: times d_p (relative), m (absolute)
     bandwidthMode    relative;      // relative | absolute
     diameter         mean;          // mean | max: the d_p of relative mode
@@ -95,6 +97,9 @@ class coarseGraining
 
         //- Drop particles outside the mesh (else fatal)
         bool dropOutside_;
+
+        //- Particle location by the octree only (cellSearch octree)
+        bool octreeOnly_;
 
         //- Bandwidth value, and whether it is relative to d_p
         scalar bandwidth_;
@@ -171,6 +176,9 @@ public:
             bool anyOutput() const { return doAlpha_ || doU_ || doF_; }
             bool needF() const { return doF_; }
             bool dropOutside() const { return dropOutside_; }
+
+            //- Lattice arithmetic allowed for particle location
+            bool latticeSearch() const { return !octreeOnly_; }
             const smoothingModel& smoothing() const { return smoothing_(); }
             const seedingModel& seeding() const { return seeding_(); }
 

@@ -196,7 +196,8 @@ Foam::particleCloud::particleCloud
     const word& cloudName,
     const bool readU,
     const bool readF,
-    const bool dropOutside
+    const bool dropOutside,
+    const bool latticeSearch
 )
 :
     mesh_(mesh),
@@ -209,7 +210,8 @@ Foam::particleCloud::particleCloud
     hasF_(false),
     format_(IOstream::BINARY),
     readTime_(0),
-    locateTime_(0)
+    locateTime_(0),
+    search_("octree")
 {
     clockTime clock;
 
@@ -250,7 +252,15 @@ Foam::particleCloud::particleCloud
 
     // Locate: every particle is owned by exactly one cell on one rank
     boolList located;
-    const labelList allCells(cellLocator(mesh).locate(x, located));
+    labelList allCells;
+    {
+        const cellLocator locator(mesh, latticeSearch);
+        allCells = locator.locate(x, located);
+        if (returnReduce(locator.lattice(), andOp<bool>()))
+        {
+            search_ = "lattice";
+        }
+    }
     locateTime_ = clock.timeIncrement();
 
     DynamicList<label> outside;

@@ -96,6 +96,9 @@ class particleCloud
         scalar readTime_;
         scalar locateTime_;
 
+        //- lattice | octree
+        word search_;
+
 
     // Private Member Functions
 
@@ -132,7 +135,8 @@ public:
             const word& cloudName,
             const bool readU,
             const bool readF,
-            const bool dropOutside
+            const bool dropOutside,
+            const bool latticeSearch = true
         );
 
         //- No copy construct
@@ -148,6 +152,9 @@ public:
         IOstream::streamFormat format() const { return format_; }
         scalar readTime() const { return readTime_; }
         scalar locateTime() const { return locateTime_; }
+
+        //- How the particles were located: lattice (on every rank) or octree
+        const word& search() const { return search_; }
         const fileName& dir() const { return dir_; }
 
         //- Particles in the files (all ranks)
