@@ -79,10 +79,17 @@ def analyse(run: Path, t_start: float) -> dict:
     w = t >= ts
     x = dp[w] - dp[w].mean()
     dt = np.median(np.diff(t))
-    f = np.fft.rfftfreq(len(x), dt)
-    P = np.abs(np.fft.rfft(x * np.hanning(len(x)))) ** 2
+    # zero-padded 8x: the peak on a grid finer than the 1/window resolution
+    n_fft = 8 * len(x)
+    f = np.fft.rfftfreq(n_fft, dt)
+    P = np.abs(np.fft.rfft(x * np.hanning(len(x)), n_fft)) ** 2
     band = (f >= 0.5) & (f <= 20)
     f_dom = f[band][np.argmax(P[band])] if band.any() else np.nan
+    diverged = run / "DIVERGED"
+    status = "stable"
+    if diverged.is_file():
+        words = diverged.read_text().split()
+        status = f"diverged at t = {float(words[1]):g} s (Co {float(words[3]):.2g})"
 
     heights = []
     for d in sorted(_times(run), key=lambda p: float(p.name)):
@@ -102,6 +109,8 @@ def analyse(run: Path, t_start: float) -> dict:
     )
     return {
         "name": run.name,
+        "status": status,
+        "stable": status == "stable",
         "dx": float(run.name.split("-")[0][2:]),
         "method": run.name.split("-")[1],
         "n": n,
@@ -137,28 +146,61 @@ def main() -> None:
     out = runs[0].parent
 
     lines = [
-        ("| run | t reached [s] | window [s] | mean dp [Pa] | mean/W' | std [Pa] | f_dom [Hz]"
-        " | bed height [mm] | max eps_s | clipped cells (max) | Co max | smoothing / step | s/step |"),
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        (
+            "| run | status | t reached [s] | window [s] | mean dp [Pa] | mean/W' | std [Pa]"
+            " | f_dom [Hz] | bed height [mm] | max eps_s | clipped cells (max) | Co max"
+            " | smoothing / step | s/step |"
+        ),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in res:
+        if r["stable"]:
+            stats = (
+                f" | {r['mean']:.1f} | {r['mean'] / r['weight']:.3f} | {r['std']:.1f}"
+                f" | {r['f_dom']:.2f} | {1e3 * r['bed']:.1f}"
+            )
+        else:  # statistics of a diverging solution mean nothing
+            stats = " | – | – | – | – | –"
         lines.append(
-            f"| {r['name']} | {r['t_end']:.3f} | {r['t_start']:.2f}-{r['t_end']:.2f}"
-            f" | {r['mean']:.1f} | {r['mean'] / r['weight']:.3f} | {r['std']:.1f}"
-            f" | {r['f_dom']:.2f} | {1e3 * r['bed']:.1f} | {r['eps_max']:.3f}"
-            f" | {r['clipped_max']} | {r['co_max']:.2f} | {100 * r['cost']:.1f} %"
+            f"| {r['name']} | {r['status']} | {r['t_end']:.3f}"
+            f" | {r['t_start']:.2f}-{r['t_end']:.2f}{stats} | {r['eps_max']:.3f}"
+            f" | {r['clipped_max']} | {r['co_max']:.3g} | {100 * r['cost']:.1f} %"
             f" | {r['s_per_step']:.3f} |"
         )
     lines.append("")
     lines.append(f"W' (buoyant weight per area) = {res[0]['weight']:.1f} Pa")
+    lines.append("")
+    lines.append("Checks (issue 8):")
+    lines.append("")
+    for r in res:
+        if r["stable"]:
+            dev = r["mean"] / r["weight"] - 1
+            ok = "PASS" if abs(dev) <= 0.05 else "FAIL"
+            lines.append(f"- {r['name']}: mean dp within 5 % of W': {100 * dev:+.1f} % {ok}")
     by = {(r["method"], r["dx"]): r for r in res}
     for method in ("diffusion", "pcm"):
         if (method, 3.0) in by and (method, 1.0) in by:
             c, f = by[(method, 3.0)], by[(method, 1.0)]
+            if not (c["stable"] and f["stable"]):
+                bad = f if not f["stable"] else c
+                lines.append(f"- {method}: dx 3 d_p -> 1 d_p: {bad['name']} {bad['status']}")
+                continue
             ch = {k: 100 * (f[k] - c[k]) / c[k] for k in ("mean", "std", "f_dom", "bed")}
+            ok = all(abs(ch[k]) <= 10 for k in ("mean", "std", "f_dom"))
             lines.append(
-                f"{method}: change dx 3 d_p -> 1 d_p: mean {ch['mean']:+.1f} %, std "
+                f"- {method}: change dx 3 d_p -> 1 d_p: mean {ch['mean']:+.1f} %, std "
                 f"{ch['std']:+.1f} %, f_dom {ch['f_dom']:+.1f} %, bed height {ch['bed']:+.1f} %"
+                + (
+                    f" (mean, std, f_dom within 10 %: {'PASS' if ok else 'FAIL'})"
+                    if method == "diffusion"
+                    else ""
+                )
+            )
+    for r in res:
+        if r["method"] == "diffusion":
+            ok = "PASS" if r["cost"] <= 0.25 else "FAIL"
+            lines.append(
+                f"- {r['name']}: smoothing {100 * r['cost']:.1f} % of the step (≤ 25 %: {ok})"
             )
     text = "\n".join(lines) + "\n"
     (out / "results.md").write_text(text)
@@ -172,6 +214,8 @@ def main() -> None:
     fig, ax = plt.subplots(len(res), 1, figsize=(8, 1.6 * len(res)), sharex=True, sharey=True)
     for axi, r in zip(np.atleast_1d(ax), res):
         axi.plot(r["t"], r["dp"], lw=0.5)
+        if not r["stable"]:
+            axi.set_ylim(0, 3 * r["weight"])
         axi.axhline(r["weight"], color="k", ls="--", lw=0.8)
         axi.set_ylabel("dp [Pa]")
         axi.set_title(r["name"], fontsize=8, loc="left")
@@ -181,7 +225,8 @@ def main() -> None:
 
     fig, ax = plt.subplots(figsize=(6, 4))
     for r in res:
-        ax.semilogy(r["f"], r["P"] + 1e-30, lw=0.8, label=r["name"])
+        if r["stable"]:
+            ax.semilogy(r["f"], r["P"] + 1e-30, lw=0.8, label=r["name"])
     ax.set_xlim(0, 20)
     ax.set_xlabel("f [Hz]")
     ax.set_ylabel("periodogram of dp")
@@ -191,7 +236,7 @@ def main() -> None:
 
     fig, ax = plt.subplots(1, len(res), figsize=(1.6 * len(res), 4))
     for axi, r in zip(np.atleast_1d(ax), res):
-        if r["alpha"] is None or not len(r["alpha"][1]):
+        if r["alpha"] is None or not len(r["alpha"][1]) or not r["stable"]:
             axi.axis("off")
             continue
         nx, ny, nz = r["n"]

@@ -23,20 +23,24 @@ License
 namespace Foam
 {
 
+// Append s unless it is (near) zero or already in the list
+static void appendUnique(DynamicList<vector>& list, const vector& s, const scalar tol)
+{
+    if (mag(s) <= tol) return;
+    for (const vector& t : list)
+    {
+        if (mag(t - s) <= tol) return;
+    }
+    list.append(s);
+}
+
+
 // Separation vectors of the translational coupled patches (cyclic, and
 // processorCyclic in parallel), both signs, gathered from every rank
 static vectorField cyclicSeparations(const polyMesh& mesh, const scalar tol)
 {
     DynamicList<vector> seps;
-    const auto addUnique = [&](const vector& s)
-    {
-        if (mag(s) <= tol) return;
-        for (const vector& t : seps)
-        {
-            if (mag(t - s) <= tol) return;
-        }
-        seps.append(s);
-    };
+    const auto addUnique = [&](const vector& s) { appendUnique(seps, s, tol); };
 
     for (const polyPatch& pp : mesh.boundaryMesh())
     {
@@ -69,15 +73,7 @@ static vectorField cyclicSeparations(const polyMesh& mesh, const scalar tol)
 static vectorField periodicShifts(const vectorField& seps, const scalar tol)
 {
     DynamicList<vector> shifts;
-    const auto addUnique = [&](const vector& s)
-    {
-        if (mag(s) <= tol) return;
-        for (const vector& t : shifts)
-        {
-            if (mag(t - s) <= tol) return;
-        }
-        shifts.append(s);
-    };
+    const auto addUnique = [&](const vector& s) { appendUnique(shifts, s, tol); };
     const auto independent = [&](const vector& a, const vector& b)
     {
         return mag(a - b) > tol && mag(a + b) > tol;
