@@ -79,6 +79,7 @@ def main() -> None:
     ap.add_argument("run", type=Path)
     ap.add_argument("--dx", type=float, default=1.0, help="cell size / d_p")
     ap.add_argument("--smoothing", default="richardson")
+    ap.add_argument("--bandwidth", type=float, default=6.0, help="b / d_p of the diffusion")
     ap.add_argument("--end", type=float, default=2.0, help="endTime [s]")
     ap.add_argument("--deltaT", type=float, default=1e-4)
     ap.add_argument("--write", type=float, default=0.05, help="writeInterval [s]")
@@ -110,7 +111,13 @@ def main() -> None:
         f.write(")\n")
 
     agg = run / "constant/diffusionAggregateDict"
-    agg.write_text(agg.read_text().replace("richardson;", f"{a.smoothing};", 1))
+    text = agg.read_text().replace("richardson;", f"{a.smoothing};", 1)
+    text = text.replace(
+        "bandwidth       6;              // b = 6 d_p",
+        f"bandwidth       {a.bandwidth:g};              // b = {a.bandwidth:g} d_p",
+        1,
+    )
+    agg.write_text(text)
 
     cd = run / "system/controlDict"
     s = cd.read_text()
@@ -131,7 +138,8 @@ def main() -> None:
     cd.write_text(s)
 
     (run / "system/README").write_text(
-        f"made by makeRun.py --dx {a.dx} --smoothing {a.smoothing} --end {a.end} "
+        f"made by makeRun.py --dx {a.dx} --smoothing {a.smoothing} --bandwidth {a.bandwidth:g} "
+        f"--end {a.end} "
         f"--deltaT {a.deltaT} --n {len(p)}\n"
     )
     (run / "0").exists() or shutil.copytree(run / "0.orig", run / "0")

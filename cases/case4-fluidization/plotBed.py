@@ -112,7 +112,7 @@ def analyse(run: Path, t_start: float) -> dict:
         "status": status,
         "stable": status == "stable",
         "dx": float(run.name.split("-")[0][2:]),
-        "method": run.name.split("-")[1],
+        "method": run.name.split("-", 1)[1],
         "n": n,
         "W": W,
         "H": H,
@@ -178,7 +178,7 @@ def main() -> None:
             ok = "PASS" if abs(dev) <= 0.05 else "FAIL"
             lines.append(f"- {r['name']}: mean dp within 5 % of W': {100 * dev:+.1f} % {ok}")
     by = {(r["method"], r["dx"]): r for r in res}
-    for method in ("diffusion", "pcm"):
+    for method in sorted({r["method"] for r in res}):
         if (method, 3.0) in by and (method, 1.0) in by:
             c, f = by[(method, 3.0)], by[(method, 1.0)]
             if not (c["stable"] and f["stable"]):
@@ -192,12 +192,12 @@ def main() -> None:
                 f"{ch['std']:+.1f} %, f_dom {ch['f_dom']:+.1f} %, bed height {ch['bed']:+.1f} %"
                 + (
                     f" (mean, std, f_dom within 10 %: {'PASS' if ok else 'FAIL'})"
-                    if method == "diffusion"
+                    if method.startswith("diffusion")
                     else ""
                 )
             )
     for r in res:
-        if r["method"] == "diffusion":
+        if r["method"].startswith("diffusion"):
             ok = "PASS" if r["cost"] <= 0.25 else "FAIL"
             lines.append(
                 f"- {r['name']}: smoothing {100 * r['cost']:.1f} % of the step (≤ 25 %: {ok})"
