@@ -1361,7 +1361,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         and r.smooth < best_small.smooth
     ]
     loosest = min(loose, key=lambda mr: mr[1].smooth)[0] if loose else None
-    fast_solver, fast_reuse = best.solver, best.reuse
+    # the solver settings of the fastest eligible implicit route (the best route may be explicit)
+    implicit = [(m, r) for m, r in eligible if m.smoothing in ("implicitEuler", "richardson")]
+    fast = min(implicit, key=lambda mr: mr[1].smooth)[0] if implicit else best
+    fast_solver, fast_reuse = fast.solver, fast.reuse
 
     # 2. every integrator, N = 1..64, eps only, solved tightly (the integrators, not the solver)
     sweep_reuse = True if bench.reuse_ok else None
