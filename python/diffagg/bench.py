@@ -58,8 +58,8 @@ Byte model of one PCG/DIC iteration on an LDU matrix
     is a lower bound of the traffic really moved.
 
     One explicit Euler step (the Laplacian in flux form from the matrix coefficients, then
-    ``x += w lap``): zeroing ``lap`` (8), the face loop (16 f, ``lap`` updated in cache) and
-    the update reading ``lap``, ``w`` and ``x`` and writing ``x`` (32): ``40 + 16 f`` bytes per
+    ``x += w lap``): the face loop (16 f, ``lap`` updated in cache) and the update reading
+    ``lap``, ``w`` and ``x`` and writing ``x`` and ``lap = 0`` (40): ``40 + 16 f`` bytes per
     cell per step (88 B on a hex box).
 """
 

@@ -133,15 +133,15 @@ Foam::label Foam::smoothingModels::explicitEuler::smooth
     // matrix coefficients, assembled once
     tmp<fvScalarMatrix> tL(fvmLaplacian(gammaf, psi));
     const scalarField w(tau/n/mesh_.V().field());
-    scalarField lap(psi.size());
+    scalarField lap(psi.size(), Zero);
     for (label step = 0; step < n; ++step)
     {
-        lap = Zero;
         addFluxForm(tL(), psi, lap, 1);
         scalarField& x = psi.primitiveFieldRef();
         forAll(x, celli)
         {
             x[celli] += w[celli]*lap[celli];
+            lap[celli] = 0;     // ready for the next step, in the same pass
         }
         psi.correctBoundaryConditions();
     }
