@@ -6,8 +6,9 @@ For each run folder (made by makeRun.py, run by Allrun):
     (p is DPMFoam's kinematic pressure; p_bottom the bottom patch's area average,
     the second term the air's own hydrostatic head), its mean against the bed's
     buoyant weight per unit area W' = N pi d^3/6 (rho_p - rho_f) g / (W T), its
-    standard deviation and dominant frequency (peak of the Hann-windowed
-    periodogram of dp - mean, 0.5-20 Hz), all over t >= tStart;
+    standard deviation, dominant frequency (peak of the Hann-windowed periodogram
+    of dp - mean, zero-padded 8x, 0.5-20 Hz) and mean frequency (power-weighted,
+    0.5-10 Hz), all over t >= tStart;
   - mean bed height 2 <z_p> (exact for a uniform bed) over the written times;
   - the maximum eps_s and the cells where alpha.air is clipped, from the log;
   - the cost of the aggregation as a fraction of the coupled step (log).
@@ -85,6 +86,9 @@ def analyse(run: Path, t_start: float) -> dict:
     P = np.abs(np.fft.rfft(x * np.hanning(len(x)), n_fft)) ** 2
     band = (f >= 0.5) & (f <= 20)
     f_dom = f[band][np.argmax(P[band])] if band.any() else np.nan
+    # power-weighted mean frequency of 0.5-10 Hz: steadier than the peak of a broad spectrum
+    low = (f >= 0.5) & (f <= 10)
+    f_mean = float((f[low] * P[low]).sum() / P[low].sum()) if low.any() else np.nan
     diverged = run / "DIVERGED"
     status = "stable"
     if diverged.is_file():
@@ -126,6 +130,7 @@ def analyse(run: Path, t_start: float) -> dict:
         "f": f,
         "P": P,
         "f_dom": f_dom,
+        "f_mean": f_mean,
         "bed": np.mean(heights) if heights else np.nan,
         "eps_max": theta_max[:, 0].max(),
         "clipped_max": int(theta_max[:, 1].max()),
@@ -148,19 +153,19 @@ def main() -> None:
     lines = [
         (
             "| run | status | t reached [s] | window [s] | mean dp [Pa] | mean/W' | std [Pa]"
-            " | f_dom [Hz] | bed height [mm] | max eps_s | clipped cells (max) | Co max"
+            " | f_dom [Hz] | f_mean [Hz] | bed height [mm] | max eps_s | clipped cells (max) | Co max"
             " | smoothing / step | s/step |"
         ),
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in res:
         if r["stable"]:
             stats = (
                 f" | {r['mean']:.1f} | {r['mean'] / r['weight']:.3f} | {r['std']:.1f}"
-                f" | {r['f_dom']:.2f} | {1e3 * r['bed']:.1f}"
+                f" | {r['f_dom']:.2f} | {r['f_mean']:.2f} | {1e3 * r['bed']:.1f}"
             )
         else:  # statistics of a diverging solution mean nothing
-            stats = " | – | – | – | – | –"
+            stats = " | – | – | – | – | – | –"
         lines.append(
             f"| {r['name']} | {r['status']} | {r['t_end']:.3f}"
             f" | {r['t_start']:.2f}-{r['t_end']:.2f}{stats} | {r['eps_max']:.3f}"
@@ -185,11 +190,12 @@ def main() -> None:
                 bad = f if not f["stable"] else c
                 lines.append(f"- {method}: dx 3 d_p -> 1 d_p: {bad['name']} {bad['status']}")
                 continue
-            ch = {k: 100 * (f[k] - c[k]) / c[k] for k in ("mean", "std", "f_dom", "bed")}
+            ch = {k: 100 * (f[k] - c[k]) / c[k] for k in ("mean", "std", "f_dom", "f_mean", "bed")}
             ok = all(abs(ch[k]) <= 10 for k in ("mean", "std", "f_dom"))
             lines.append(
                 f"- {method}: change dx 3 d_p -> 1 d_p: mean {ch['mean']:+.1f} %, std "
-                f"{ch['std']:+.1f} %, f_dom {ch['f_dom']:+.1f} %, bed height {ch['bed']:+.1f} %"
+                f"{ch['std']:+.1f} %, f_dom {ch['f_dom']:+.1f} %, f_mean {ch['f_mean']:+.1f} %, "
+                f"bed height {ch['bed']:+.1f} %"
                 + (
                     f" (mean, std, f_dom within 10 %: {'PASS' if ok else 'FAIL'})"
                     if method.startswith("diffusion")
