@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.sparse.linalg as spla
 
 import diffagg
 
@@ -34,6 +35,20 @@ D = (B_REL * D_P) ** 2 / 4  # D tau = b^2/4, tau = 1
 # Positivity limit of explicit Euler on a uniform 3D grid: dt <= dx^2 / (2 d D)
 DT_LIMIT = BOX.dx[0] ** 2 / (2 * 3 * D)
 N_NEEDED = int(np.ceil(1 / DT_LIMIT - 1e-9))  # = 54
+
+
+def damped_steps(n0: float) -> int:
+    """nSteps 0 (README): dt = f dt_limit, the largest f in 0.95, 0.90, ... 0.55 for which the
+    grid-scale mode, amplified by |1 - 2f| a step, falls by 1e-3 over the pseudo-time; else
+    f = 0.5."""
+    for f in np.arange(0.95, 0.5, -0.05):
+        n = np.ceil(n0 / f * (1 - 1e-12))
+        if n * np.log(abs(1 - 2 * f)) <= np.log(1e-3):
+            return max(1, int(n))
+    return max(1, int(np.ceil(2 * n0 * (1 - 1e-12))))
+
+
+N_AUTO = damped_steps(1 / DT_LIMIT)  # = 60
 
 
 @pytest.fixture(scope="module")
@@ -83,8 +98,25 @@ def test_explicit_euler_past_limit_is_substepped(scene, record) -> None:
 
     _run(case, "explicitEuler", {"nSteps": N_NEEDED})
     assert np.array_equal(diffagg.read_field(case, "0", ALPHA), sub)
-    _run(case, "explicitEuler", {"nSteps": 0})  # automatic: the smallest stable N
-    assert np.array_equal(diffagg.read_field(case, "0", ALPHA), sub)
+    summary = _run(case, "explicitEuler", {"nSteps": 0})  # automatic: damped grid-scale mode
+    auto = diffagg.read_field(case, "0", ALPHA)
+    assert summary["nSteps"] == N_AUTO == 60
+    assert rel_diff(auto, _reference(p, "explicitEuler", N_AUTO)) <= 1e-12
+    assert auto.min() >= 0 and max(conservation(case, p).values()) <= 1e-12
+
+
+def test_explicit_euler_auto_damps_the_grid_scale_mode() -> None:
+    """At the positivity limit (N = 54 here) explicit Euler barely damps a checkerboard
+    (amplification -1 a step for the grid-scale mode); nSteps 0 takes N = 60 steps and
+    follows the semi-discrete diffusion exp(tau L) (scipy's expm_multiply) for it."""
+    i, j, k = np.meshgrid(*(np.arange(n) for n in BOX.n), indexing="ij")
+    board = (-1.0) ** (i + j + k).ravel()
+    exact = spla.expm_multiply(BOX.laplacian(D), board)
+    at_limit = BOX.smooth(board, D, "explicitEuler", N_NEEDED)
+    damped = BOX.smooth(board, D, "explicitEuler", N_AUTO)
+    assert np.abs(at_limit - exact).max() >= 0.1
+    assert np.abs(damped - exact).max() <= 1e-4  # measured 3.4e-5 (0.13 at the limit)
+    assert damped_steps(13.5) == 17 and damped_steps(1.0) == 2
 
 
 def test_explicit_euler_past_limit_refused_on_request(scene) -> None:
@@ -215,5 +247,5 @@ def test_explicit_euler_on_two_ranks_equals_the_reference(tmp_path: Path, decomp
                    explicitEulerCoeffs={"nSteps": 0})  # fmt: skip
     diffagg.run_aggregate(case, nprocs=2)
     a = diffagg.read_field(case, "0", ALPHA)
-    assert rel_diff(a, _reference(p, "explicitEuler", N_NEEDED)) <= 1e-12
+    assert rel_diff(a, _reference(p, "explicitEuler", N_AUTO)) <= 1e-12
     assert max(conservation(case, p).values()) <= 1e-12

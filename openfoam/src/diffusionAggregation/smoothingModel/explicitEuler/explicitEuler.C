@@ -69,6 +69,28 @@ Foam::label Foam::smoothingModels::explicitEuler::nSteps() const
 }
 
 
+Foam::label Foam::smoothingModels::explicitEuler::dampedSteps
+(
+    const scalar n0
+)
+{
+    // At dt = dtMax the grid-scale (checkerboard) mode has amplification
+    // -1 a step: PCM noise at the cell scale is never damped.  A step
+    // dt = f*dtMax gives |1 - 2f| a step, (1 - 2f)^(n0/f) over the whole
+    // pseudo-time: the largest f in 0.5 ... 0.95 that damps it to 1e-3
+    // (f = 0.5 kills it in one step)
+    for (scalar f = 0.95; f > 0.5; f -= 0.05)
+    {
+        const scalar n = std::ceil(n0/f*(1 - 1e-12));
+        if (n*std::log(mag(1 - 2*f)) <= std::log(1e-3))
+        {
+            return max(label(1), label(n));
+        }
+    }
+    return max(label(1), label(std::ceil(2*n0*(1 - 1e-12))));
+}
+
+
 Foam::label Foam::smoothingModels::explicitEuler::smooth
 (
     volScalarField& psi,
@@ -91,7 +113,14 @@ Foam::label Foam::smoothingModels::explicitEuler::smooth
     label n = nSteps_;
     if (n == 0)
     {
-        n = needed;
+        n = dampedSteps(tau/dtMax);
+        if (n > maxSteps_)
+        {
+            FatalErrorInFunction
+                << "explicitEuler: nSteps 0 needs " << n << " steps (limit dt <= "
+                << dtMax << "), above maxSteps " << maxSteps_
+                << "; use implicitEuler or richardson" << exit(FatalError);
+        }
     }
     else if (n < needed)
     {

@@ -14,7 +14,11 @@ Class
 Description
     Explicit (forward) Euler steps.  Positivity and stability need
     dt <= min(V/sum of face coefficients) (= dx^2/(2 d D) on a uniform grid).
-    nSteps 0 chooses the smallest N that satisfies it.  A requested N past
+    At that limit the grid-scale (checkerboard) mode is not damped at all
+    (amplification -1 a step), so nSteps 0 takes slightly smaller steps,
+    dt = f*dtMax with the largest f in 0.5 ... 0.95 for which that mode is
+    damped by 1e-3 over the pseudo-time (60 steps instead of 54 for
+    b = 6 dx in 3D, 17 instead of 14 for b = 3 dx).  A requested N past
     the limit is sub-stepped to the needed N with a warning
     (stabilityLimit subStep, the default) or refused with the limit and
     the needed N (stabilityLimit error).
@@ -92,6 +96,9 @@ public:
 
         //- Number of pseudo-time steps
         virtual label nSteps() const;
+
+        //- Automatic step count for n0 = tau/dtMax (see Description)
+        static label dampedSteps(const scalar n0);
 
         //- Diffuse psi over tau; returns the linear-solver iterations
         virtual label smooth
