@@ -257,26 +257,28 @@ Foam::label Foam::cellLocator::findCell(const point& p) const
     }
     if (lattice_)
     {
-        // The cell whose half-open box [lo, lo + delta) holds p, found
-        // without the octree; points past the lattice's ends go on to it
+        // The cell whose half-open box [lo, lo + delta) holds p, by
+        // arithmetic; the lattice's closed outer faces belong to its end
+        // cells (as in the face-plane test), up to 1e-9 cells of round-off,
+        // far below the nudge.  -1: a box where this rank has no cell, or
+        // outside the lattice -- every local cell is in it, so no octree
         labelVector ijk;
-        bool inRange = true;
         for (direction d = 0; d < vector::nComponents; ++d)
         {
             const scalar s = (p[d] - origin_[d])/delta_[d];
-            ijk[d] = label(std::floor(s));
-            inRange = inRange && s >= 0 && ijk[d] < nLattice_[d];
+            if (s < -1e-9 || s > nLattice_[d] + 1e-9)
+            {
+                return -1;
+            }
+            ijk[d] = min(max(label(std::floor(s)), label(0)), nLattice_[d] - 1);
         }
-        if (inRange)
-        {
-            // -1: a box of the lattice that is another rank's cell
-            return
-                latticeCell_
-                [
-                    ijk.x() + nLattice_.x()*(ijk.y() + nLattice_.y()*ijk.z())
-                ];
-        }
+        return
+            latticeCell_
+            [
+                ijk.x() + nLattice_.x()*(ijk.y() + nLattice_.y()*ijk.z())
+            ];
     }
+
     buildTree();   // (local: no communication)
 
     // Face planes first: cheap, and for a point inside all the inner

@@ -43,8 +43,9 @@ Description
     Lattice meshes (blockMesh boxes, and their processor pieces): when every
     cell is an axis-aligned box of one size (checked from the cell's point
     bounds and its volume), a point's cell is the box [lo, lo + delta) that
-    holds it, found by arithmetic (a box where this rank has no cell: not
-    here); only points past the lattice's ends go to the octree, built then.
+    holds it, found by arithmetic (the lattice's outer faces belong to its
+    end cells; a box where this rank has no cell: not here); no octree is
+    built.
 
 SourceFiles
     cellLocator.C
@@ -97,7 +98,7 @@ class cellLocator
         //- Octree of the cells with cached bounding boxes and the face-plane
         //  inside test; points it does not place go to polyMesh's
         //  tet-decomposition search (non-convex cells, warped faces)
-        //  (built on first need on a lattice mesh)
+        //  (not built on a lattice mesh)
         mutable autoPtr<indexedOctree<treeDataCell>> tree_;
 
 
