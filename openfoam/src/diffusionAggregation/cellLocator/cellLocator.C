@@ -133,11 +133,15 @@ Foam::cellLocator::cellLocator(const polyMesh& mesh, const bool useLattice)
     localBb_.min() -= vector::uniform(4*h_);
     localBb_.max() += vector::uniform(4*h_);
 
-    // The tet decomposition's base points are built with a parallel
+    // Off the lattice: the octree, then the tet search.  The tet
+    // decomposition's base points are built with a parallel
     // synchronisation: build them on every rank now, not lazily inside a
-    // search that only some ranks reach (that deadlocks)
-    (void)mesh.tetBasePtIs();
-
+    // search that only some ranks reach (that deadlocks); not needed when
+    // every rank's mesh is a lattice
+    if (!returnReduce(lattice_, andOp<bool>()))
+    {
+        (void)mesh.tetBasePtIs();
+    }
     if (!lattice_)
     {
         buildTree();
@@ -147,9 +151,9 @@ Foam::cellLocator::cellLocator(const polyMesh& mesh, const bool useLattice)
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
-void Foam::cellLocator::buildTree() const
+void Foam::cellLocator::buildTree()
 {
-    if (tree_.valid() || !mesh_.nCells()) return;
+    if (!mesh_.nCells()) return;
 
     Random rndGen(261782);
     treeBoundBox overallBb(mesh_.points());
@@ -278,8 +282,6 @@ Foam::label Foam::cellLocator::findCell(const point& p) const
                 ijk.x() + nLattice_.x()*(ijk.y() + nLattice_.y()*ijk.z())
             ];
     }
-
-    buildTree();   // (local: no communication)
 
     // Face planes first: cheap, and for a point inside all the inner
     // half-spaces of a cell's faces, certain (that is the cell's kernel).

@@ -99,7 +99,7 @@ class cellLocator
         //  inside test; points it does not place go to polyMesh's
         //  tet-decomposition search (non-convex cells, warped faces)
         //  (not built on a lattice mesh)
-        mutable autoPtr<indexedOctree<treeDataCell>> tree_;
+        autoPtr<indexedOctree<treeDataCell>> tree_;
 
 
     // Private Member Functions
@@ -107,8 +107,8 @@ class cellLocator
         //- The local cell holding p (-1: none on this rank)
         label findCell(const point& p) const;
 
-        //- Build the octree if not yet built
-        void buildTree() const;
+        //- Build the octree of the cells
+        void buildTree();
 
         //- Detect a lattice mesh and fill its cell map
         void detectLattice();
