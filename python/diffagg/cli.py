@@ -2,7 +2,8 @@
 
 Subcommands: ``scene`` (make a mesh and a cloud), ``import`` (DEM data into a case), ``run``
 (diffusionAggregate serial or parallel), ``check`` (conservation, boundedness, positivity,
-serial = parallel), ``plot`` (figures), ``demo`` (all of it on the built-in scene).
+serial = parallel), ``plot`` (figures), ``demo`` (all of it on the built-in scene), ``bench``
+(speed against error), ``bed`` (statistics of fluidised-bed runs: Case 4).
 """
 
 from __future__ import annotations
@@ -279,6 +280,15 @@ def _bench(args: argparse.Namespace) -> int:
     return bench.main(argv)
 
 
+def _bed(args: argparse.Namespace) -> int:
+    from . import bed
+
+    argv = [str(r) for r in args.runs] + ["--tStart", str(args.tStart)]
+    if args.out is not None:
+        argv += ["--out", str(args.out)]
+    return bed.main(argv)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="diffagg", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
@@ -408,6 +418,19 @@ def _parser() -> argparse.ArgumentParser:
         "--repeat", type=int, default=1, help="repeats of the small-scene runs (best kept)"
     )
     bench.set_defaults(func=_bench)
+
+    bed = sub.add_parser(
+        "bed",
+        help="fluidised-bed runs (diffusionDPMFoam): pressure-drop statistics, table, figures",
+        description="Statistics of coupled runs (Case 4): the bed pressure drop's mean against "
+        "the buoyant weight per area, its standard error, std, dominant and mean frequency, the "
+        "bed height, clipping, Courant number and the smoothing's share of the step; writes "
+        "results.md, timeseries.png, spectra.png, snapshots.png.",
+    )
+    bed.add_argument("runs", nargs="+", type=Path, help="run folders (with log.diffusionDPMFoam)")
+    bed.add_argument("--tStart", type=float, default=0.5, help="start of the window, s (0.5)")
+    bed.add_argument("--out", type=Path, default=None, help="output folder (the runs' parent)")
+    bed.set_defaults(func=_bed)
     return parser
 
 

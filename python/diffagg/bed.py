@@ -1,0 +1,378 @@
+"""Fluidised-bed statistics of coupled CFD-DEM runs (``diffusionDPMFoam``, Case 4).
+
+For each run folder (made by ``cases/case4-fluidization/makeRun.py``):
+
+- the bed pressure drop ``dp(t) = rho_f (p_bottom - p_top) - rho_f g z_top`` in Pa: ``p`` is
+  DPMFoam's kinematic pressure, ``p_bottom`` the bottom patch's area average
+  (``postProcessing/pBottom``), ``p_top`` the probe above the bed (``postProcessing/probes``,
+  second probe), the last term the air's own hydrostatic head;
+- its mean against the bed's buoyant weight per unit area
+  ``W' = N pi d^3/6 (rho_p - rho_f) g / (W T)``, the standard error of that mean from batch
+  means (the signal is correlated in time), its standard deviation (with a batch standard
+  error too), the dominant frequency (peak of the Hann-windowed periodogram, zero-padded 8x,
+  0.5-20 Hz) and the power-weighted mean frequency (0.5-10 Hz), all over ``t >= t_start``;
+- the mean bed height ``2 <z_p>`` over the written times (exact for a uniform bed);
+- from the solver log: the largest smoothed solid fraction, the cells clipped at DPMFoam's
+  ``alphac`` floor, the largest Courant number, the aggregation's share of the step;
+- ``DIVERGED`` (written by the case's Allrun when the Courant number passes its limit): the
+  run is reported as diverged, without statistics.
+
+:func:`signal_statistics` is the signal analysis alone (tested on synthetic signals);
+:func:`analyse` reads one run, :func:`report` writes ``results.md`` and three figures.
+Command line: ``python3 -m diffagg bed RUN... [--tStart 0.5] [--out DIR]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ._exceptions import ConfigError, PathLike, ReadError
+from ._foamio import _atomic_write
+from ._runner import read_field
+
+__all__ = ["analyse", "buoyant_weight", "main", "pressure_drop", "report", "signal_statistics"]
+
+#: air and glass beads of the Goldschmidt tutorial, gravity, particle diameter
+RHO_F, RHO_P, G, DP = 1.2, 2526.0, 9.81, 2.5e-3
+LOG = "log.diffusionDPMFoam"
+NUM = r"[-+0-9.eE]+"
+#: batches of the standard errors
+N_BATCHES = 6
+
+
+def _batch_error(x: npt.NDArray[np.float64], stat: Any = np.mean) -> float:
+    """Standard error of ``stat(x)`` from ``N_BATCHES`` equal batches of ``x``."""
+    if len(x) < 2 * N_BATCHES:
+        return float("nan")
+    values = [stat(b) for b in np.array_split(x, N_BATCHES)]
+    return float(np.std(values, ddof=1) / np.sqrt(N_BATCHES))
+
+
+def signal_statistics(t: npt.ArrayLike, dp: npt.ArrayLike, t_start: float = 0.5) -> dict[str, Any]:
+    """Statistics of a pressure-drop signal over ``t >= t_start``.
+
+    If the signal ends before ``1.5 t_start`` (a short or diverged run) the window starts at
+    ``0.3 t_end`` instead. Returns ``mean``, ``se`` (standard error of the mean), ``std``,
+    ``se_std``, ``f_dom``, ``f_mean``, ``f_res`` (1/window, the spectral resolution), the
+    window ``t_start``/``t_end`` and the periodogram ``f``, ``P``.
+    """
+    t = np.asarray(t, dtype=float)
+    dp = np.asarray(dp, dtype=float)
+    if t.ndim != 1 or t.shape != dp.shape or len(t) < 2:
+        raise ConfigError(f"a signal needs matching 1-D t and dp of >= 2 samples, not {t.shape}")
+    t_end = float(t[-1])
+    ts = t_start if t_end > 1.5 * t_start else 0.3 * t_end
+    w = t >= ts
+    x = dp[w] - dp[w].mean()
+    dt = float(np.median(np.diff(t)))
+    n_fft = 8 * len(x)  # zero-padded 8x: the peak on a grid finer than 1/window
+    f = np.fft.rfftfreq(n_fft, dt)
+    P = np.abs(np.fft.rfft(x * np.hanning(len(x)), n_fft)) ** 2
+    band = (f >= 0.5) & (f <= 20)
+    low = (f >= 0.5) & (f <= 10)
+    span = float(t[w][-1] - t[w][0]) if w.sum() > 1 else 0.0
+    return {
+        "t_start": ts,
+        "t_end": t_end,
+        "mean": float(dp[w].mean()),
+        "se": _batch_error(dp[w]),
+        "std": float(dp[w].std()),
+        "se_std": _batch_error(dp[w], np.std),
+        "f": f,
+        "P": P,
+        "f_dom": float(f[band][np.argmax(P[band])]) if band.any() else float("nan"),
+        "f_mean": float((f[low] * P[low]).sum() / P[low].sum())
+        if low.any() and P[low].sum() > 0
+        else float("nan"),
+        "f_res": 1 / span if span > 0 else float("nan"),
+    }
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_text()
+    except OSError as err:
+        raise ReadError(path, f"cannot read it ({err.strerror or err})") from err
+
+
+def _table(path: Path) -> npt.NDArray[np.float64]:
+    try:
+        rows = [
+            [float(v) for v in line.split()]
+            for line in _read(path).splitlines()
+            if line.strip() and not line.startswith("#")
+        ]
+    except ValueError as err:
+        raise ReadError(path, f"not a table of numbers ({err})") from err
+    if not rows or len({len(r) for r in rows}) != 1:
+        raise ReadError(path, "no rows, or rows of different lengths")
+    return np.array(rows)
+
+
+def _mesh(run: Path) -> tuple[tuple[float, float, float], tuple[int, int, int]]:
+    """(T, W, H) of the box and its cells (nx, ny, nz) from makeRun.py's blockMeshDict."""
+    path = run / "system" / "blockMeshDict"
+    s = _read(path)
+    try:
+        verts = [float(v) for v in re.findall(NUM, s.split("vertices")[1].split(";")[0])]
+        m = re.search(r"hex\s*\([^)]*\)\s*\((\d+) (\d+) (\d+)\)", s)
+        n = tuple(int(v) for v in m.groups())  # type: ignore[union-attr]
+        hi = verts[18:21]  # vertex 6: (T/2, W/2, H)
+        return (2 * hi[0], 2 * hi[1], hi[2]), n  # type: ignore[return-value]
+    except (IndexError, AttributeError, ValueError) as err:
+        raise ReadError(path, "not a one-block box of makeRun.py (vertices, hex)") from err
+
+
+def buoyant_weight(n_particles: int, width: float, thick: float, d: float = DP) -> float:
+    """The bed's buoyant weight per unit area, Pa: what a fluidised bed's dp must reach."""
+    return n_particles * np.pi / 6 * d**3 * (RHO_P - RHO_F) * G / (width * thick)
+
+
+def pressure_drop(run: PathLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The time samples and the bed pressure drop (Pa) of one run."""
+    run = Path(run)
+    pb = _table(run / "postProcessing" / "pBottom" / "0" / "surfaceFieldValue.dat")
+    probes = run / "postProcessing" / "probes" / "0" / "p"
+    pr = _table(probes)
+    if pr.shape[1] < 3:
+        raise ReadError(probes, "needs two probes (below and above the bed)")
+    control = run / "system" / "controlDict"
+    top = re.search(rf"\(0 0 ({NUM})\)\s*\)", _read(control))
+    if top is None:
+        raise ReadError(control, "no probe location (0 0 z_top) closing probeLocations")
+    m = min(len(pb), len(pr))
+    return pb[:m, 0], RHO_F * (pb[:m, 1] - pr[:m, 2]) - RHO_F * G * float(top[1])
+
+
+def _times(run: Path) -> list[Path]:
+    dirs = [d for d in run.iterdir() if d.is_dir() and re.fullmatch(r"[0-9.e+-]+", d.name)]
+    return sorted(dirs, key=lambda p: float(p.name))
+
+
+def analyse(run: PathLike, t_start: float = 0.5) -> dict[str, Any]:
+    """Statistics of one run (see the module's description)."""
+    run = Path(run)
+    (T, W, H), n = _mesh(run)
+    log_path = run / LOG
+    log = _read(log_path)
+    parcels = re.findall(r"aggregation theta: parcels (\d+)", log)
+    theta = np.array(
+        re.findall(rf"aggregation theta: .* max ({NUM}) clipped (\d+)", log), dtype=float
+    )
+    cost = np.array(re.findall(rf"aggregation time: ({NUM}) s of step ({NUM}) s", log), dtype=float)
+    if not parcels or not len(theta) or not len(cost):
+        raise ReadError(log_path, "no 'aggregation theta/time' lines: not a diffusionDPMFoam log")
+    co = np.array(re.findall(rf"Courant Number mean: {NUM} max: ({NUM})", log), dtype=float)
+    t, dp = pressure_drop(run)
+    stats = signal_statistics(t, dp, t_start)
+
+    status = "stable"
+    diverged = run / "DIVERGED"
+    if diverged.is_file():
+        words = _read(diverged).split()
+        try:
+            status = f"diverged at t = {float(words[1]):g} s (Co {float(words[3]):.2g})"
+        except (IndexError, ValueError) as err:
+            raise ReadError(diverged, "expected 't <time> Co <Courant number>'") from err
+
+    heights = []
+    for d in _times(run):
+        pos = d / "lagrangian" / "kinematicCloud" / "positions"
+        if float(d.name) >= stats["t_start"] and pos.is_file():
+            z = re.findall(rf"\(({NUM}) ({NUM}) ({NUM})\)", _read(pos))
+            if z:
+                heights.append(2 * np.array(z, dtype=float)[:, 2].mean())
+    last = [d for d in _times(run) if (d / "alpha.air").is_file()]
+    name = run.name
+    return {
+        **stats,
+        "name": name,
+        "status": status,
+        "stable": status == "stable",
+        "dx": float(name.split("-")[0][2:]) if name.startswith("dx") else float("nan"),
+        "method": name.split("-", 1)[1] if "-" in name else name,
+        "n": n,
+        "W": W,
+        "H": H,
+        "t": t,
+        "dp": dp,
+        "weight": buoyant_weight(int(parcels[-1]), W, T),
+        "bed": float(np.mean(heights)) if heights else float("nan"),
+        "eps_max": float(theta[:, 0].max()),
+        "clipped_max": int(theta[:, 1].max()),
+        "cost": float(cost[:, 0].sum() / cost[:, 1].sum()),
+        "s_per_step": float(cost[:, 1].mean()),
+        "co_max": float(co.max()) if len(co) else float("nan"),
+        "alpha": (float(last[-1].name), read_field(run, last[-1].name, "alpha.air"))
+        if last
+        else None,
+    }
+
+
+def _table_lines(res: list[dict[str, Any]]) -> list[str]:
+    lines = [
+        (
+            "| run | status | t reached [s] | window [s] | mean dp [Pa] | 2 SE [Pa] | mean/W'"
+            " | std [Pa] | f_dom [Hz] | f_mean [Hz] | bed height [mm] | max eps_s"
+            " | clipped cells (max) | Co max | smoothing / step | s/step |"
+        ),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in res:
+        if r["stable"]:
+            stats = (
+                f" | {r['mean']:.1f} | {2 * r['se']:.1f} | {r['mean'] / r['weight']:.3f}"
+                f" | {r['std']:.1f} | {r['f_dom']:.2f} | {r['f_mean']:.2f} | {1e3 * r['bed']:.1f}"
+            )
+        else:  # statistics of a diverging solution mean nothing
+            stats = " | – | – | – | – | – | – | –"
+        lines.append(
+            f"| {r['name']} | {r['status']} | {r['t_end']:.3f}"
+            f" | {r['t_start']:.2f}-{r['t_end']:.2f}{stats} | {r['eps_max']:.3f}"
+            f" | {r['clipped_max']} | {r['co_max']:.3g} | {100 * r['cost']:.1f} %"
+            f" | {r['s_per_step']:.3f} |"
+        )
+    return lines
+
+
+def _check_lines(res: list[dict[str, Any]]) -> list[str]:
+    """Issue 8's checks: mean dp vs W', diffusion's change from dx = 3 d_p to d_p, cost."""
+    lines = []
+    for r in res:
+        if r["stable"]:
+            dev = r["mean"] / r["weight"] - 1
+            lines.append(
+                f"- {r['name']}: mean dp within 5 % of W': {100 * dev:+.1f} %"
+                f" {'PASS' if abs(dev) <= 0.05 else 'FAIL'}"
+                f" (2 SE of the mean: {100 * 2 * r['se'] / r['weight']:.1f} %)"
+            )
+    by = {(r["method"], r["dx"]): r for r in res}
+    for method in sorted({r["method"] for r in res}):
+        if (method, 3.0) not in by or (method, 1.0) not in by:
+            continue
+        c, f = by[(method, 3.0)], by[(method, 1.0)]
+        if not (c["stable"] and f["stable"]):
+            bad = f if not f["stable"] else c
+            lines.append(f"- {method}: dx 3 d_p -> 1 d_p: {bad['name']} {bad['status']}")
+            continue
+        ch = {k: 100 * (f[k] - c[k]) / c[k] for k in ("mean", "std", "f_dom", "f_mean", "bed")}
+        # 2 standard errors of each change (batch values), and the spectral resolution
+        u = {k: 200 * np.hypot(c[e], f[e]) / c[k] for k, e in (("mean", "se"), ("std", "se_std"))}
+        f_res = 100 * max(c["f_res"], f["f_res"]) / c["f_dom"]
+        ok = all(abs(ch[k]) <= 10 for k in ("mean", "std", "f_dom"))
+        verdict = (
+            f" (mean, std, f_dom within 10 %: {'PASS' if ok else 'FAIL'})"
+            if method.startswith("diffusion")
+            else ""
+        )
+        lines.append(
+            f"- {method}: change dx 3 d_p -> 1 d_p: mean {ch['mean']:+.1f} % (± {u['mean']:.1f}),"
+            f" std {ch['std']:+.1f} % (± {u['std']:.1f}), f_dom {ch['f_dom']:+.1f} %"
+            f" (resolution {f_res:.0f} %), f_mean {ch['f_mean']:+.1f} %,"
+            f" bed height {ch['bed']:+.1f} %{verdict}"
+        )
+    for r in res:
+        if r["method"].startswith("diffusion"):
+            lines.append(
+                f"- {r['name']}: smoothing {100 * r['cost']:.1f} % of the step"
+                f" (≤ 25 %: {'PASS' if r['cost'] <= 0.25 else 'FAIL'})"
+            )
+    return lines
+
+
+def _figures(res: list[dict[str, Any]], out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(len(res), 1, figsize=(8, 1.6 * len(res)), sharex=True, sharey=True)
+    for axi, r in zip(np.atleast_1d(ax), res):
+        axi.plot(r["t"], r["dp"], lw=0.5)
+        if not r["stable"]:
+            axi.set_ylim(0, 3 * r["weight"])
+        axi.axhline(r["weight"], color="k", ls="--", lw=0.8)
+        axi.set_ylabel("dp [Pa]")
+        axi.set_title(r["name"], fontsize=8, loc="left")
+    np.atleast_1d(ax)[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(out / "timeseries.png", dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for r in res:
+        if r["stable"]:
+            ax.semilogy(r["f"], r["P"] + 1e-30, lw=0.8, label=r["name"])
+    ax.set_xlim(0, 20)
+    ax.set_xlabel("f [Hz]")
+    ax.set_ylabel("periodogram of dp")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "spectra.png", dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(1, len(res), figsize=(1.6 * len(res), 4))
+    for axi, r in zip(np.atleast_1d(ax), res):
+        if r["alpha"] is None or not len(r["alpha"][1]) or not r["stable"]:
+            axi.axis("off")
+            continue
+        nx, ny, nz = r["n"]
+        eps = 1 - r["alpha"][1].reshape(nz, ny, nx).mean(axis=2)
+        axi.imshow(
+            eps,
+            origin="lower",
+            vmin=0,
+            vmax=0.65,
+            cmap="viridis",
+            extent=(0, 1e3 * r["W"], 0, 1e3 * r["H"]),
+        )
+        axi.set_title(f"{r['name']}\nt = {r['alpha'][0]:g} s", fontsize=7)
+        axi.set_xticks([])
+    fig.tight_layout()
+    fig.savefig(out / "snapshots.png", dpi=120)
+    plt.close(fig)
+
+
+def report(
+    runs: Sequence[PathLike],
+    t_start: float = 0.5,
+    out: PathLike | None = None,
+    figures: bool = True,
+) -> str:
+    """Analyse the runs and write ``results.md`` (table + checks) and the figures into ``out``
+    (default: the first run's parent folder); return the text of ``results.md``."""
+    folders = [Path(r) for r in runs]
+    if not folders:
+        raise ConfigError("no run folders given")
+    res = sorted((analyse(r, t_start) for r in folders), key=lambda r: (-r["dx"], r["method"]))
+    dest = Path(out) if out is not None else folders[0].parent
+    dest.mkdir(parents=True, exist_ok=True)
+    lines = _table_lines(res)
+    lines += ["", f"W' (buoyant weight per area) = {res[0]['weight']:.1f} Pa", ""]
+    lines += ["Checks (issue 8):", "", *_check_lines(res)]
+    text = "\n".join(lines) + "\n"
+    _atomic_write(dest / "results.md", [text.encode()])
+    if figures:
+        _figures(res, dest)
+    return text
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python3 -m diffagg bed RUN... [--tStart 0.5] [--out DIR]``."""
+    ap = argparse.ArgumentParser(prog="diffagg bed", description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", type=Path, help="run folders (with log.diffusionDPMFoam)")
+    ap.add_argument("--tStart", type=float, default=0.5, help="start of the window, s (0.5)")
+    ap.add_argument("--out", type=Path, default=None, help="folder of results.md and figures")
+    a = ap.parse_args(argv)
+    runs = [r for r in a.runs if (r / LOG).is_file()]
+    if not runs:
+        raise ConfigError(f"none of {', '.join(map(str, a.runs))} has a {LOG}")
+    print(report(runs, a.tStart, a.out), end="")
+    return 0

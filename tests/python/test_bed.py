@@ -1,0 +1,161 @@
+"""diffagg.bed: fluidised-bed statistics (Case 4) on synthetic signals and synthetic runs.
+
+The references are the signals' own parameters (a sine of known mean, amplitude and
+frequency plus seeded noise), not the code under test.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from diffagg import bed
+from diffagg._exceptions import ConfigError, ReadError
+from diffagg.cli import main as cli_main
+
+ROOT = Path(__file__).resolve().parents[2]
+MAKE_RUN = ROOT / "cases" / "case4-fluidization" / "makeRun.py"
+DT = 1e-3
+
+
+def _signal(t: np.ndarray, mean: float, amp: float, freq: float, noise: float = 0.0):
+    rng = np.random.default_rng(3)
+    return mean + amp * np.sin(2 * np.pi * freq * t) + noise * rng.standard_normal(len(t))
+
+
+def test_statistics_of_a_noisy_sine() -> None:
+    t = np.arange(0, 5 + DT / 2, DT)
+    s = bed.signal_statistics(t, _signal(t, 700.0, 200.0, 4.0, noise=20.0), t_start=0.5)
+    assert s["t_start"] == 0.5 and s["t_end"] == pytest.approx(5.0)
+    assert s["se"] > 0
+    assert abs(s["mean"] - 700.0) < max(3 * s["se"], 1.0)
+    assert s["std"] == pytest.approx(np.sqrt(200.0**2 / 2 + 20.0**2), rel=0.01)
+    assert s["f_res"] == pytest.approx(1 / 4.5, rel=1e-3)
+    assert abs(s["f_dom"] - 4.0) <= s["f_res"] / 4
+    assert s["f_mean"] == pytest.approx(4.0, abs=0.2)
+
+
+def test_standard_error_shrinks_with_the_window() -> None:
+    """Batch means: a random-phase signal's mean is known to ~ 1/sqrt(window)."""
+    rng = np.random.default_rng(5)
+    t = np.arange(0, 40, DT)
+    # red noise: a random walk relaxed over 0.1 s, std about 100
+    x = np.zeros(len(t))
+    a = np.exp(-DT / 0.1)
+    e = rng.standard_normal(len(t)) * 100 * np.sqrt(1 - a * a)
+    for i in range(1, len(t)):
+        x[i] = a * x[i - 1] + e[i]
+    short = bed.signal_statistics(t[t < 5.5], 700 + x[t < 5.5], 0.5)
+    long = bed.signal_statistics(t, 700 + x, 0.5)
+    assert long["se"] < short["se"]
+    # the true mean is inside 4 standard errors of the long window's estimate
+    assert abs(long["mean"] - 700) < 4 * long["se"]
+
+
+def test_short_signal_window_starts_at_three_tenths() -> None:
+    t = np.arange(0, 0.6, DT)
+    s = bed.signal_statistics(t, _signal(t, 100.0, 10.0, 20.0), t_start=0.5)
+    assert s["t_start"] == pytest.approx(0.3 * t[-1])
+
+
+def test_bad_signal_is_refused() -> None:
+    with pytest.raises(ConfigError, match="matching 1-D"):
+        bed.signal_statistics([0.0, 1.0, 2.0], [1.0, 2.0])
+
+
+def _fake_run(folder: Path, name: str, mean_over_weight: float, diverged: bool = False) -> Path:
+    """A run folder as makeRun.py + diffusionDPMFoam leave it, with a synthetic signal."""
+    run = folder / name
+    subprocess.run(
+        [sys.executable, str(MAKE_RUN), str(run), "--dx", "3", "--end", "2"],
+        check=True,
+        capture_output=True,
+    )
+    weight = bed.buoyant_weight(2000, 30 * bed.DP, 3 * bed.DP)
+    z_top = 0.9 * 72 * bed.DP
+    t = np.arange(DT, 2 + DT / 2, DT)
+    dp = _signal(t, mean_over_weight * weight, 150.0, 4.0)  # 6 periods in the window
+    p_bottom = (dp + bed.RHO_F * bed.G * z_top) / bed.RHO_F  # kinematic, p_top = 0
+    pb = run / "postProcessing/pBottom/0"
+    pr = run / "postProcessing/probes/0"
+    pb.mkdir(parents=True)
+    pr.mkdir(parents=True)
+    (pb / "surfaceFieldValue.dat").write_text(
+        "# Time  areaAverage(p)\n" + "".join(f"{a:g}\t{b:.10g}\n" for a, b in zip(t, p_bottom))
+    )
+    (pr / "p").write_text(
+        "# Probe 0 (0 0 0.0001)\n# Probe 1 (0 0 0.162)\n#  Time\n"
+        + "".join(f"{a:g}  {b:.10g}  0\n" for a, b in zip(t, p_bottom))
+    )
+    lines = []
+    for i in range(20):
+        lines += [
+            f"Courant Number mean: 0.01 max: {0.1 + 0.01 * i}",
+            (
+                "aggregation theta: parcels 2000 particleSum 1.6e-05 cellSum 1.6e-05"
+                f" relError 1e-16 min 0 max {0.5 + 0.01 * i} clipped {i % 3} iterations 10"
+            ),
+            "aggregation time: 0.01 s of step 0.1 s",
+        ]
+    (run / bed.LOG).write_text("\n".join(lines) + "\n")
+    nx, ny, nz = 1, 10, 24
+    for time in ("1", "2"):
+        d = run / time / "lagrangian/kinematicCloud"
+        d.mkdir(parents=True)
+        (d / "positions").write_text(
+            "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class Cloud<basicKinematicCollidingParcel>;\n"
+            "    object positions;\n}\n\n3\n(\n(0 0 0.01) 0\n(0 0.01 0.02) 1\n(0 -0.01 0.03) 2\n)\n"
+        )
+        (run / time / "alpha.air").write_text(
+            "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class volScalarField;\n"
+            "    object alpha.air;\n}\n\ndimensions [0 0 0 0 0 0 0];\n\n"
+            f"internalField nonuniform List<scalar> {nx * ny * nz}\n(\n"
+            + "0.6\n" * (nx * ny * nz)
+            + ")\n;\n\nboundaryField\n{\n}\n"
+        )
+    if diverged:
+        (run / "DIVERGED").write_text("t 0.1213 Co 4.6e7\n")
+    return run
+
+
+def test_report_of_synthetic_runs(tmp_path: Path) -> None:
+    runs = [
+        _fake_run(tmp_path / "runs", "dx3-diffusion", 1.02),
+        _fake_run(tmp_path / "runs", "dx1-diffusion", 1.03),
+        _fake_run(tmp_path / "runs", "dx1-pcm", 0.5, diverged=True),
+    ]
+    text = bed.report(runs, t_start=0.5)
+    out = tmp_path / "runs"
+    assert (out / "results.md").read_text() == text
+    for png in ("timeseries.png", "spectra.png", "snapshots.png"):
+        assert (out / png).stat().st_size > 0
+    rows = {
+        line.split("|")[1].strip(): line for line in text.splitlines() if line.startswith("| dx")
+    }
+    assert " 1.020 " in rows["dx3-diffusion"] and " 1.030 " in rows["dx1-diffusion"]
+    assert "diverged at t = 0.1213 s" in rows["dx1-pcm"] and "| – |" in rows["dx1-pcm"]
+    # mean bed height 2<z> = 40 mm, the largest eps_s and clipped cells from the log
+    assert "| 40.0 | 0.690 | 2 |" in rows["dx3-diffusion"]
+    assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % PASS" in text
+    assert "- diffusion: change dx 3 d_p -> 1 d_p: mean +1.0 %" in text
+    assert "f_dom +0.0 %" in text and "(mean, std, f_dom within 10 %: PASS)" in text
+    assert "- dx1-diffusion: smoothing 10.0 % of the step (≤ 25 %: PASS)" in text
+    assert "- pcm: dx 3 d_p -> 1 d_p" not in text  # only dx1-pcm: no pair to compare
+
+
+def test_bad_run_folder_names_the_file(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    run = _fake_run(tmp_path, "dx3-pcm", 1.0)
+    probes = run / "postProcessing/probes/0/p"
+    probes.write_text("# Probe 0\n0.001 1 two\n")
+    with pytest.raises(ReadError, match="not a table of numbers"):
+        bed.analyse(run)
+    assert cli_main(["bed", str(run)]) == 1
+    assert str(probes) in capsys.readouterr().err
+    assert not (tmp_path / "results.md").exists()
+    (run / bed.LOG).unlink()
+    assert cli_main(["bed", str(run)]) == 1
+    assert bed.LOG in capsys.readouterr().err
