@@ -11,7 +11,8 @@ For each run folder (made by ``cases/case4-fluidization/makeRun.py``):
   means (the signal is correlated in time), its standard deviation (with a batch standard
   error too), the dominant frequency (peak of the Hann-windowed periodogram, zero-padded 8x,
   0.5-20 Hz) and the power-weighted mean frequency (0.5-10 Hz), all over ``t >= t_start``;
-- the mean bed height ``2 <z_p>`` over the written times (exact for a uniform bed);
+- the mean bed height ``2 <z_p>`` over the written times (exact for a uniform bed), and the
+  share of the particles in the top fifth of the box (a bed thrown against the outlet);
 - from the solver log: the largest smoothed solid fraction, the cells clipped at DPMFoam's
   ``alphac`` floor, the largest Courant number, the aggregation's share of the step;
 - ``DIVERGED`` (written by the case's Allrun when the Courant number passes its limit): the
@@ -182,13 +183,15 @@ def analyse(run: PathLike, t_start: float = 0.5) -> dict[str, Any]:
         except (IndexError, ValueError) as err:
             raise ReadError(diverged, "expected 't <time> Co <Courant number>'") from err
 
-    heights = []
+    heights, top = [], []
     for d in _times(run):
         pos = d / "lagrangian" / "kinematicCloud" / "positions"
         if float(d.name) >= stats["t_start"] and pos.is_file():
-            z = re.findall(rf"\(({NUM}) ({NUM}) ({NUM})\)", _read(pos))
-            if z:
-                heights.append(2 * np.array(z, dtype=float)[:, 2].mean())
+            xyz = re.findall(rf"\(({NUM}) ({NUM}) ({NUM})\)", _read(pos))
+            if xyz:
+                z = np.array(xyz, dtype=float)[:, 2]
+                heights.append(2 * z.mean())
+                top.append(np.mean(z > 0.8 * H))
     last = [d for d in _times(run) if (d / "alpha.air").is_file()]
     name = run.name
     return {
@@ -205,6 +208,7 @@ def analyse(run: PathLike, t_start: float = 0.5) -> dict[str, Any]:
         "dp": dp,
         "weight": buoyant_weight(int(parcels[-1]), W, T),
         "bed": float(np.mean(heights)) if heights else float("nan"),
+        "top": float(np.mean(top)) if top else float("nan"),
         "eps_max": float(theta[:, 0].max()),
         "clipped_max": int(theta[:, 1].max()),
         "cost": float(cost[:, 0].sum() / cost[:, 1].sum()),
@@ -220,19 +224,21 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
     lines = [
         (
             "| run | status | t reached [s] | window [s] | mean dp [Pa] | 2 SE [Pa] | mean/W'"
-            " | std [Pa] | f_dom [Hz] | f_mean [Hz] | bed height [mm] | max eps_s"
+            " | std [Pa] | f_dom [Hz] | f_mean [Hz] | bed height [mm] | in top 20 % of H"
+            " | max eps_s"
             " | clipped cells (max) | Co max | smoothing / step | s/step |"
         ),
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in res:
         if r["stable"]:
             stats = (
                 f" | {r['mean']:.1f} | {2 * r['se']:.1f} | {r['mean'] / r['weight']:.3f}"
                 f" | {r['std']:.1f} | {r['f_dom']:.2f} | {r['f_mean']:.2f} | {1e3 * r['bed']:.1f}"
+                f" | {100 * r['top']:.1f} %"
             )
         else:  # statistics of a diverging solution mean nothing
-            stats = " | – | – | – | – | – | – | –"
+            stats = " | – | – | – | – | – | – | – | –"
         lines.append(
             f"| {r['name']} | {r['status']} | {r['t_end']:.3f}"
             f" | {r['t_start']:.2f}-{r['t_end']:.2f}{stats} | {r['eps_max']:.3f}"

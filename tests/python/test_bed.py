@@ -138,8 +138,9 @@ def test_report_of_synthetic_runs(tmp_path: Path) -> None:
     }
     assert " 1.020 " in rows["dx3-diffusion"] and " 1.030 " in rows["dx1-diffusion"]
     assert "diverged at t = 0.1213 s" in rows["dx1-pcm"] and "| – |" in rows["dx1-pcm"]
-    # mean bed height 2<z> = 40 mm, the largest eps_s and clipped cells from the log
-    assert "| 40.0 | 0.690 | 2 |" in rows["dx3-diffusion"]
+    # mean bed height 2<z> = 40 mm, none in the top fifth; the largest eps_s and clipped
+    # cells from the log
+    assert "| 40.0 | 0.0 % | 0.690 | 2 |" in rows["dx3-diffusion"]
     assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % PASS" in text
     assert "- diffusion: change dx 3 d_p -> 1 d_p: mean +1.0 %" in text
     assert "f_dom +0.0 %" in text and "(mean, std, f_dom within 10 %: PASS)" in text
