@@ -248,6 +248,30 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
+def _change_line(method: str, c: dict[str, Any], f: dict[str, Any], check: bool) -> str:
+    """The change of the statistics from the coarse run c to the fine run f."""
+    step = f"dx {c['dx']:g} d_p -> {f['dx']:g} d_p"
+    if not (c["stable"] and f["stable"]):
+        bad = f if not f["stable"] else c
+        return f"- {method}: {step}: {bad['name']} {bad['status']}"
+    ch = {k: 100 * (f[k] - c[k]) / c[k] for k in ("mean", "std", "f_dom", "f_mean", "bed")}
+    # 2 standard errors of each change (batch values), and the spectral resolution
+    u = {k: 200 * np.hypot(c[e], f[e]) / c[k] for k, e in (("mean", "se"), ("std", "se_std"))}
+    f_res = 100 * max(c["f_res"], f["f_res"]) / c["f_dom"]
+    ok = all(abs(ch[k]) <= 10 for k in ("mean", "std", "f_dom"))
+    verdict = ""
+    if method.startswith("diffusion"):
+        verdict = f" (mean, std, f_dom within 10 %: {'PASS' if ok else 'FAIL'})"
+        if not check:
+            verdict = f" (informative; {verdict[2:]}"
+    return (
+        f"- {method}: change {step}: mean {ch['mean']:+.1f} % (± {u['mean']:.1f}),"
+        f" std {ch['std']:+.1f} % (± {u['std']:.1f}), f_dom {ch['f_dom']:+.1f} %"
+        f" (resolution {f_res:.0f} %), f_mean {ch['f_mean']:+.1f} %,"
+        f" bed height {ch['bed']:+.1f} %{verdict}"
+    )
+
+
 def _check_lines(res: list[dict[str, Any]]) -> list[str]:
     """Issue 8's checks: mean dp vs W', diffusion's change from dx = 3 d_p to d_p, cost."""
     lines = []
@@ -261,29 +285,10 @@ def _check_lines(res: list[dict[str, Any]]) -> list[str]:
             )
     by = {(r["method"], r["dx"]): r for r in res}
     for method in sorted({r["method"] for r in res}):
-        if (method, 3.0) not in by or (method, 1.0) not in by:
-            continue
-        c, f = by[(method, 3.0)], by[(method, 1.0)]
-        if not (c["stable"] and f["stable"]):
-            bad = f if not f["stable"] else c
-            lines.append(f"- {method}: dx 3 d_p -> 1 d_p: {bad['name']} {bad['status']}")
-            continue
-        ch = {k: 100 * (f[k] - c[k]) / c[k] for k in ("mean", "std", "f_dom", "f_mean", "bed")}
-        # 2 standard errors of each change (batch values), and the spectral resolution
-        u = {k: 200 * np.hypot(c[e], f[e]) / c[k] for k, e in (("mean", "se"), ("std", "se_std"))}
-        f_res = 100 * max(c["f_res"], f["f_res"]) / c["f_dom"]
-        ok = all(abs(ch[k]) <= 10 for k in ("mean", "std", "f_dom"))
-        verdict = (
-            f" (mean, std, f_dom within 10 %: {'PASS' if ok else 'FAIL'})"
-            if method.startswith("diffusion")
-            else ""
-        )
-        lines.append(
-            f"- {method}: change dx 3 d_p -> 1 d_p: mean {ch['mean']:+.1f} % (± {u['mean']:.1f}),"
-            f" std {ch['std']:+.1f} % (± {u['std']:.1f}), f_dom {ch['f_dom']:+.1f} %"
-            f" (resolution {f_res:.0f} %), f_mean {ch['f_mean']:+.1f} %,"
-            f" bed height {ch['bed']:+.1f} %{verdict}"
-        )
+        # the issue's check (3 d_p -> d_p), then the last refinement alone (1.5 d_p -> d_p)
+        for coarse, fine, check in ((3.0, 1.0, True), (1.5, 1.0, False)):
+            if (method, coarse) in by and (method, fine) in by:
+                lines.append(_change_line(method, by[(method, coarse)], by[(method, fine)], check))
     for r in res:
         if r["method"].startswith("diffusion"):
             lines.append(

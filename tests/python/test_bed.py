@@ -143,6 +143,7 @@ def test_report_of_synthetic_runs(tmp_path: Path) -> None:
     assert "| 40.0 | 0.0 % | 0.690 | 2 |" in rows["dx3-diffusion"]
     assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % PASS" in text
     assert "- diffusion: change dx 3 d_p -> 1 d_p: mean +1.0 %" in text
+    assert "dx 1.5 d_p" not in text  # no 1.5 d_p run
     assert "f_dom +0.0 %" in text and "(mean, std, f_dom within 10 %: PASS)" in text
     assert "- dx1-diffusion: smoothing 10.0 % of the step (≤ 25 %: PASS)" in text
     assert "- pcm: dx 3 d_p -> 1 d_p" not in text  # only dx1-pcm: no pair to compare
