@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -383,6 +384,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="folder of results.md and figures")
     a = ap.parse_args(argv)
     runs = [r for r in a.runs if (r / LOG).is_file()]
+    for r in a.runs:
+        if r.is_dir() and r not in runs:
+            print(f"diffagg bed: skipping {r}: no {LOG}", file=sys.stderr)
     if not runs:
         raise ConfigError(f"none of {', '.join(map(str, a.runs))} has a {LOG}")
     print(report(runs, a.tStart, a.out), end="")

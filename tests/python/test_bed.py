@@ -161,3 +161,16 @@ def test_bad_run_folder_names_the_file(tmp_path: Path, capsys: pytest.CaptureFix
     (run / bed.LOG).unlink()
     assert cli_main(["bed", str(run)]) == 1
     assert bed.LOG in capsys.readouterr().err
+
+
+def test_folders_without_a_log_are_named_and_skipped(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    run = _fake_run(tmp_path, "dx3-pcm", 1.0)
+    empty = tmp_path / "dx1-pcm"
+    empty.mkdir()
+    assert cli_main(["bed", str(run), str(empty), "--out", str(tmp_path / "out")]) == 0
+    captured = capsys.readouterr()
+    assert f"skipping {empty}" in captured.err
+    assert "| dx3-pcm |" in captured.out and "| dx1-pcm |" not in captured.out
+    assert (tmp_path / "out" / "results.md").is_file()
