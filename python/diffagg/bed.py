@@ -38,6 +38,7 @@ import numpy.typing as npt
 from ._exceptions import ConfigError, PathLike, ReadError
 from ._foamio import _atomic_write
 from ._runner import read_field
+from .formats.openfoam_cloud import read_positions
 
 __all__ = ["analyse", "buoyant_weight", "main", "pressure_drop", "report", "signal_statistics"]
 
@@ -71,22 +72,23 @@ def signal_statistics(t: npt.ArrayLike, dp: npt.ArrayLike, t_start: float = 0.5)
         raise ConfigError(f"a signal needs matching 1-D t and dp of >= 2 samples, not {t.shape}")
     t_end = float(t[-1])
     ts = t_start if t_end > 1.5 * t_start else 0.3 * t_end
-    w = t >= ts
-    x = dp[w] - dp[w].mean()
+    y = dp[t >= ts]
+    tw = t[t >= ts]
+    x = y - y.mean()
     dt = float(np.median(np.diff(t)))
     n_fft = 8 * len(x)  # zero-padded 8x: the peak on a grid finer than 1/window
     f = np.fft.rfftfreq(n_fft, dt)
     P = np.abs(np.fft.rfft(x * np.hanning(len(x)), n_fft)) ** 2
     band = (f >= 0.5) & (f <= 20)
     low = (f >= 0.5) & (f <= 10)
-    span = float(t[w][-1] - t[w][0]) if w.sum() > 1 else 0.0
+    span = float(tw[-1] - tw[0]) if len(tw) > 1 else 0.0
     return {
         "t_start": ts,
         "t_end": t_end,
-        "mean": float(dp[w].mean()),
-        "se": _batch_error(dp[w]),
-        "std": float(dp[w].std()),
-        "se_std": _batch_error(dp[w], np.std),
+        "mean": float(y.mean()),
+        "se": _batch_error(y),
+        "std": float(y.std()),
+        "se_std": _batch_error(y, np.std),
         "f": f,
         "P": P,
         "f_dom": float(f[band][np.argmax(P[band])]) if band.any() else float("nan"),
@@ -185,15 +187,15 @@ def analyse(run: PathLike, t_start: float = 0.5) -> dict[str, Any]:
             raise ReadError(diverged, "expected 't <time> Co <Courant number>'") from err
 
     heights, top = [], []
-    for d in _times(run):
+    times = _times(run)
+    for d in times:
         pos = d / "lagrangian" / "kinematicCloud" / "positions"
         if float(d.name) >= stats["t_start"] and pos.is_file():
-            xyz = re.findall(rf"\(({NUM}) ({NUM}) ({NUM})\)", _read(pos))
-            if xyz:
-                z = np.array(xyz, dtype=float)[:, 2]
+            z = read_positions(pos)[:, 2]
+            if len(z):
                 heights.append(2 * z.mean())
                 top.append(np.mean(z > 0.8 * H))
-    last = [d for d in _times(run) if (d / "alpha.air").is_file()]
+    last = [d for d in times if (d / "alpha.air").is_file()]
     name = run.name
     return {
         **stats,
