@@ -9,9 +9,16 @@ file      class         meaning                                     unit
 ``d``     scalarField   particle diameters                          m
 ``U``     vectorField   particle velocities (optional)              m/s
 ``f``     vectorField   force of the fluid on each particle (opt.)  N
+``cell``  labelField    host cell of each particle (optional)       --
 ========  ============  ==========================================  ========
 
 (``x`` and not ``positions``: OpenFOAM's own ``positions`` file is barycentric.)
+
+``cell`` carries the host cells of a cloud an OpenFOAM solver tracked on this very mesh (``diffagg
+import`` of a DPMFoam cloud): ``diffusionAggregate`` then takes them as they are instead of
+locating the particles. Its header holds the mesh's ``nCells`` and ``pointsSHA1`` (the SHA-1 of
+``constant/polyMesh/points`` as little-endian doubles); the utility refuses the file on any other
+mesh.
 """
 
 from __future__ import annotations
@@ -23,7 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._exceptions import ConfigError, PathLike, ReadError
-from ._foamio import read_field_list, write_field_list
+from ._foamio import mesh_signature, read_field_list, write_field_list
 
 __all__ = ["Cloud", "cloud_path", "read_cloud", "read_particle_field", "write_cloud"]
 
@@ -117,6 +124,7 @@ def write_cloud(
     time: str = "0",
     cloud: str = DEFAULT_CLOUD,
     binary: bool = True,
+    cells: npt.ArrayLike | None = None,
 ) -> Path:
     """Validate particle data and write it as a cloud ``diffusionAggregate`` reads.
 
@@ -141,6 +149,9 @@ def write_cloud(
         Cloud name.
     binary
         Binary (default, fast) or ASCII files.
+    cells
+        Optional ``(N,)`` host cells in the case's mesh (file ``cell``, stamped with the mesh's
+        cell count and points SHA-1); only for particles tracked on this very mesh.
 
     Returns
     -------
@@ -150,13 +161,26 @@ def write_cloud(
     Raises
     ------
     ConfigError
-        If the data is invalid (wrong shape, non-finite values, diameters <= 0, unequal lengths).
+        If the data is invalid (wrong shape, non-finite values, diameters <= 0, unequal lengths,
+        host cells that are not cells of the mesh).
     WriteError
         If a file cannot be written.
     """
     data = _check(positions, diameters, velocities, forces)
     folder = cloud_path(case, time, cloud)
     location = f"{time}/lagrangian/{cloud}"
+    host = None
+    if cells is not None:
+        host = np.asarray(cells)
+        n_cells, sha1 = mesh_signature(case)
+        if host.shape != (len(data),) or not np.issubdtype(host.dtype, np.integer):
+            raise ConfigError(f"cells must be {len(data)} integers, got shape {host.shape}")
+        bad = np.flatnonzero((host < 0) | (host >= n_cells))
+        if bad.size:
+            raise ConfigError(
+                f"cells: particle {int(bad[0])} has cell {int(host[bad[0]])}, not a cell of "
+                f"the mesh of {case} ({n_cells} cells)"
+            )
     for attr, name in _FILES.items():
         values = getattr(data, attr)
         path = folder / name
@@ -165,6 +189,13 @@ def write_cloud(
             continue
         cls = "scalarField" if values.ndim == 1 else "vectorField"
         write_field_list(path, values, cls, name, binary=binary, location=location)
+    if host is None:
+        (folder / "cell").unlink(missing_ok=True)
+    else:
+        signature = {"nCells": str(n_cells), "pointsSHA1": f'"{sha1}"'}
+        write_field_list(
+            folder / "cell", host, "labelField", binary=binary, location=location, header=signature
+        )
     return folder
 
 

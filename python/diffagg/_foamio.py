@@ -9,6 +9,7 @@ through :func:`numpy.frombuffer` (binary) or :func:`numpy.fromstring` (ASCII), w
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import re
@@ -24,6 +25,7 @@ from ._exceptions import PathLike, ReadError, WriteError
 
 __all__ = [
     "format_entries",
+    "mesh_signature",
     "read_boundary",
     "read_field_list",
     "read_header",
@@ -375,6 +377,28 @@ def _mesh_n_cells(field_path: Path) -> int | None:
     return int(match.group(1)) if match else None
 
 
+def mesh_signature(case: PathLike) -> tuple[int, str]:
+    """The number of cells of ``<case>/constant/polyMesh`` and the SHA-1 of its points.
+
+    The digest is that of the points as little-endian doubles, the one ``diffusionAggregate``
+    computes to check a cloud's host cells (file ``cell``) against the mesh.
+
+    Raises
+    ------
+    ReadError
+        If the mesh files are missing or unreadable.
+    """
+    mesh = Path(case) / "constant" / "polyMesh"
+    points = read_field_list(mesh / "points")
+    n_cells = _mesh_n_cells(mesh.parent.parent / "0" / "x")
+    if n_cells is None:
+        owner = read_field_list(mesh / "owner")
+        neighbour = read_field_list(mesh / "neighbour")
+        n_cells = int(max(owner.max(initial=-1), neighbour.max(initial=-1))) + 1
+    digest = hashlib.sha1(np.ascontiguousarray(points, dtype="<f8").tobytes()).hexdigest()
+    return n_cells, digest
+
+
 def read_vol_field(path: PathLike, n_cells: int | None = None) -> np.ndarray:
     """Read the cell values (``internalField``) of a ``volScalarField`` or ``volVectorField``.
 
@@ -545,7 +569,13 @@ def format_entries(entries: Mapping[str, Entry], indent: str = "") -> str:
     return "\n".join(line for line in lines if line) + "\n"
 
 
-def _header(cls: str, object_name: str, binary: bool, location: str | None) -> bytes:
+def _header(
+    cls: str,
+    object_name: str,
+    binary: bool,
+    location: str | None,
+    extra: Mapping[str, Entry] | None = None,
+) -> bytes:
     entries: dict[str, Entry] = {
         "version": "2.0",
         "format": "binary" if binary else "ascii",
@@ -553,6 +583,7 @@ def _header(cls: str, object_name: str, binary: bool, location: str | None) -> b
         "class": cls,
         "location": f'"{location}"' if location else None,
         "object": object_name,
+        **(extra or {}),
     }
     return (
         _BANNER
@@ -636,6 +667,7 @@ def write_field_list(
     object_name: str | None = None,
     binary: bool = True,
     location: str | None = None,
+    header: Mapping[str, Entry] | None = None,
 ) -> Path:
     """Write a list file (``IOField`` / ``IOList``) that OpenFOAM reads.
 
@@ -657,6 +689,8 @@ def write_field_list(
         Binary (``arch "LSB;label=32;scalar=64"``) or ASCII.
     location
         The header's ``location`` (e.g. ``"0/lagrangian/particles"``); left out if ``None``.
+    header
+        Further entries of the ``FoamFile`` header (strings are written as they are).
 
     Returns
     -------
@@ -676,7 +710,7 @@ def write_field_list(
         )
     kind = LIST_CLASSES[cls]
     arr = _as_array(path, values, kind)
-    chunks = [_header(cls, object_name or path.name, binary, location)]
+    chunks = [_header(cls, object_name or path.name, binary, location, header)]
     chunks += _list_chunks(arr, kind, binary)
     chunks.append(_FOOTER)
     _atomic_write(path, chunks)

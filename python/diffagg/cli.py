@@ -192,6 +192,7 @@ def _import(args: argparse.Namespace) -> int:
         time=times,
         cloud=args.cloud,
         binary=not args.ascii,
+        cells=False if args.no_cells else None,
         **options,
     )
     for folder in written:
@@ -342,6 +343,11 @@ def _parser() -> argparse.ArgumentParser:
     imp.add_argument("--source-cloud", default=None, help="OpenFOAM: cloud name in the source")
     imp.add_argument("--cloud", default="particles", help="cloud name in CASE (particles)")
     imp.add_argument("--ascii", action="store_true", help="write ASCII instead of binary")
+    imp.add_argument(
+        "--no-cells",
+        action="store_true",
+        help="OpenFOAM: drop the solver's host cells (locate the particles by their positions)",
+    )
     imp.set_defaults(func=_import)
 
     run = sub.add_parser(

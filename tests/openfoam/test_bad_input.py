@@ -126,7 +126,7 @@ def test_truncated_binary_file(case: Path) -> None:
 def test_missing_cloud(case: Path) -> None:
     for f in (case / "0" / "lagrangian" / "particles").iterdir():
         f.unlink()
-    _fails(case, "No cloud particles (file x) found")
+    _fails(case, "No cloud particles (file x, or an OpenFOAM cloud")
 
 
 def test_missing_diameters(case: Path) -> None:

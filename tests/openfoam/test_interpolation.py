@@ -230,4 +230,4 @@ def test_unknown_interpolation_scheme(sampling_case: Path) -> None:
 def test_cloud_without_positions(sampling_case: Path) -> None:
     (sampling_case / "0" / "lagrangian" / "particles" / "x").unlink()
     aggregate_dict(sampling_case, interpolation={"fields": ["U.air"]})
-    _fails(sampling_case, "No cloud particles (file x) found")
+    _fails(sampling_case, "No cloud particles (file x, or an OpenFOAM cloud")

@@ -23,8 +23,14 @@ Description
     Optionally samples cell fields, diffused to the same bandwidth, at the
     particles: <time>/lagrangian/<cloud>/<field>@p.
 
-    Serial or parallel (decomposePar, then -parallel): every rank reads the
-    cloud from the undecomposed case and keeps the particles it owns.
+    The cloud is diffagg's x format (x, d, U, f files), or a cloud written by
+    an OpenFOAM solver (cloudFormat openfoam, or auto-detected: barycentric
+    coordinates or positions, d, U, nParticle) whose host cells are used as
+    they are.
+
+    Serial or parallel (decomposePar, then -parallel): every rank reads an x
+    cloud from the undecomposed case and keeps the particles it owns; an
+    OpenFOAM cloud is read per processor (decomposePar splits it).
 
 Usage
     \b diffusionAggregate [OPTION]
@@ -67,16 +73,25 @@ int main(int argc, char *argv[])
     #include "setRootCase.H"
     #include "createTime.H"
 
-    // Times of the undecomposed case, which holds the cloud: a processor
-    // directory need not have them yet
-    const instantList timeDirs
+    // Times of the undecomposed case, which holds an x cloud (a processor
+    // directory need not have them yet), and of the processor directories,
+    // which hold a decomposed OpenFOAM cloud
+    instantList allTimes
     (
-        timeSelector::select
-        (
-            Time::findTimes(runTime.globalPath(), runTime.constant()),
-            args
-        )
+        Time::findTimes(runTime.globalPath(), runTime.constant())
     );
+    if (Pstream::parRun())
+    {
+        for (const instant& t : Time::findTimes(runTime.path(), runTime.constant()))
+        {
+            if (!allTimes.found(t))
+            {
+                allTimes.append(t);
+            }
+        }
+        Foam::sort(allTimes);
+    }
+    const instantList timeDirs(timeSelector::select(allTimes, args));
 
     #include "createMesh.H"
 
@@ -90,7 +105,15 @@ int main(int argc, char *argv[])
     {
         runTime.setTime(timeDirs[timei], timei);
 
-        if (!particleCloud::found(runTime, aggregator.cloudName()))
+        if
+        (
+            !particleCloud::found
+            (
+                runTime,
+                aggregator.cloudName(),
+                aggregator.cloudFormat()
+            )
+        )
         {
             continue;
         }
@@ -118,8 +141,17 @@ int main(int argc, char *argv[])
             true,
             true,
             aggregator.dropOutside(),
-            aggregator.latticeSearch()
+            aggregator.latticeSearch(),
+            aggregator.cloudFormat()
         );
+
+        if (sampling.active() && cloud.decomposed())
+        {
+            FatalErrorInFunction
+                << "Interpolation at the particles of a decomposed OpenFOAM"
+                << " cloud (" << cloud.dir() << ") is not supported: run it"
+                << " serially; nothing written" << exit(FatalError);
+        }
 
         dictionary particles;
         particles.add("total", cloud.nTotal());
@@ -127,6 +159,7 @@ int main(int argc, char *argv[])
         particles.add("dropped", cloud.nDropped());
         particles.add("droppedVolume", cloud.droppedVolume());
         particles.add("search", cloud.search());
+        particles.add("format", cloud.cloudFormat());
         summary.add("particles", particles);
 
         dictionary& timing = summary.subDictOrAdd("timing");
@@ -180,7 +213,9 @@ int main(int argc, char *argv[])
     if (!nProcessed)
     {
         FatalErrorInFunction
-            << "No cloud " << aggregator.cloudName() << " (file x) found in "
+            << "No cloud " << aggregator.cloudName() << " (file x, or an"
+            << " OpenFOAM cloud's coordinates or positions; cloudFormat "
+            << aggregator.cloudFormat() << ") found in "
             << runTime.globalPath()/"<time>"/"lagrangian"/aggregator.cloudName()
             << " for the selected times " << timeDirs << exit(FatalError);
     }

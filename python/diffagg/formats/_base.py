@@ -41,12 +41,18 @@ class Snapshot(Cloud):
         Time-step number (a dump's ``ITEM: TIMESTEP``), if any.
     source
         The file or folder the snapshot was read from.
+    cells
+        ``(N,)`` host cells, when the source is a cloud an OpenFOAM solver tracked on a mesh.
+    mesh_case
+        The case whose ``constant/polyMesh`` those cells refer to.
     """
 
     ids: npt.NDArray[np.int64] | None = None
     time: float | None = None
     step: int | None = None
     source: Path | None = None
+    cells: npt.NDArray[np.int64] | None = None
+    mesh_case: Path | None = None
 
     @property
     def time_name(self) -> str:

@@ -12,7 +12,7 @@ import numpy as np
 
 from .._cloud import DEFAULT_CLOUD, write_cloud
 from .._exceptions import ConfigError, PathLike, ReadError
-from .._foamio import read_field_list
+from .._foamio import mesh_signature, read_field_list
 from ._base import Snapshot, format_time
 
 __all__ = ["expand_sources", "import_dem"]
@@ -67,6 +67,7 @@ def import_dem(
     binary: bool = True,
     check_bounds: bool = True,
     progress: bool | None = None,
+    cells: bool | None = None,
     **options: Any,
 ) -> list[Path]:
     """Import DEM particle data into a case: one cloud time folder per snapshot.
@@ -96,6 +97,12 @@ def import_dem(
         Refuse particles outside the mesh's bounding box (a units mistake shows up here).
     progress
         Show a progress bar (default: for more than 10 snapshots).
+    cells
+        Keep the host cells of an OpenFOAM solver's cloud (file ``cell``), so that
+        ``diffusionAggregate`` puts each particle in the cell the solver tracked it into.
+        ``None`` (default): kept when the source case's mesh is this case's mesh (same number
+        of cells, same SHA-1 of the points), an error when it is another mesh; ``False``: never
+        (the particles are located by their positions).
     **options
         Passed to the format's reader (``units``, ``dt``, ``diameter``, ``forces``, ``parcels``,
         ``cloud`` of the source ...); for ``openfoam`` sources use ``source_cloud=``.
@@ -111,7 +118,8 @@ def import_dem(
         If a source is missing or bad (missing columns, unknown units, zero atoms ...).
     ConfigError
         If the case does not exist or has no mesh, two snapshots map to one time, the number of
-        times given does not match, or particles lie outside the mesh.
+        times given does not match, particles lie outside the mesh, or the host cells of an
+        OpenFOAM cloud refer to another mesh (and ``cells`` is not ``False``).
     """
     from . import read
 
@@ -159,15 +167,16 @@ def import_dem(
                     f"{snap.source}: {out.size} of {len(snap)} particles lie outside the mesh "
                     f"bounding box {lo.tolist()} - {hi.tolist()} (first {first}); wrong units?"
                 )
+    host = [_host_cells(case, snap) if cells is not False else None for snap in snapshots]
     show = progress if progress is not None else len(snapshots) > 10
     order = sorted(range(len(names)), key=lambda i: float(names[i]))
-    items = [(names[i], snapshots[i]) for i in order]
+    items = [(names[i], snapshots[i], host[i]) for i in order]
     if show:
         from tqdm import tqdm
 
         items = tqdm(items, desc="import", unit="snapshot")  # type: ignore[assignment]
     written = []
-    for name, snap in items:
+    for name, snap, snap_cells in items:
         written.append(
             write_cloud(
                 case,
@@ -178,6 +187,29 @@ def import_dem(
                 time=name,
                 cloud=cloud,
                 binary=binary,
+                cells=snap_cells,
             )
         )
     return written
+
+
+def _host_cells(case: Path, snap: Snapshot) -> np.ndarray | None:
+    """The snapshot's host cells if they refer to this case's mesh (None if it has none).
+
+    Raises
+    ------
+    ConfigError
+        If they refer to another mesh.
+    """
+    if snap.cells is None or snap.mesh_case is None:
+        return None
+    source = mesh_signature(snap.mesh_case)
+    target = mesh_signature(case)
+    if source != target:
+        raise ConfigError(
+            f"{snap.source}: the host cells of this cloud refer to the mesh of {snap.mesh_case} "
+            f"({source[0]} cells, points SHA-1 {source[1][:12]}...), not to the mesh of {case} "
+            f"({target[0]} cells, points SHA-1 {target[1][:12]}...); pass cells=False "
+            "(diffagg import --no-cells) to locate the particles by their positions instead"
+        )
+    return snap.cells

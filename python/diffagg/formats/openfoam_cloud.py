@@ -29,6 +29,12 @@ no per-particle weight, so a parcel is written as (``parcels=``):
 ``"parcel"``
     one particle of diameter ``d`` per parcel, ``nParticle`` ignored (volume not conserved).
 
+**Host cells.** The solver knows each parcel's cell (the ``celli`` of ``positions``); the
+snapshot keeps it (``cells``, repeated with the parcels) with the case it refers to (``mesh_case``,
+the case folder above ``<time>/lagrangian/<cloud>`` when it has a ``constant/polyMesh``), so that
+an import into that same mesh writes the ``cell`` file and ``diffusionAggregate`` takes the cells
+as they are: a parcel on a face stays in the cell the solver tracked it into.
+
 **Forces.** A Cloud's ``f`` file (CollidingParcel) is the *collision* force, not the fluid
 force, so no force is read unless ``forces=`` names a per-particle vector field of the cloud;
 with ``"repeat"`` it is copied, with ``"volume"`` multiplied by ``nParticle``.
@@ -36,6 +42,7 @@ with ``"repeat"`` it is copied, with ``"volume"`` multiplied by ``nParticle``.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from pathlib import Path
 
@@ -46,14 +53,27 @@ from .._exceptions import PathLike, ReadError
 from .._foamio import _arch, _format_of, _open, read_field_list
 from ._base import Snapshot, make_snapshot, register_format
 
-__all__ = ["cloud_folders", "read", "read_positions"]
+__all__ = ["cloud_folders", "read", "read_positions", "read_positions_cells"]
 
 PARCEL_MODES = ("repeat", "volume", "parcel")
-_ASCII_POSITION = re.compile(rb"\(\s*(\S+)\s+(\S+)\s+(\S+)\s*\)\s*-?\d+")  # "(x y z) celli"
+_ASCII_POSITION = re.compile(rb"\(\s*(\S+)\s+(\S+)\s+(\S+)\s*\)\s*(-?\d+)")  # "(x y z) celli"
 
 
 def read_positions(path: PathLike) -> npt.NDArray[np.float64]:
     """Parcel centres from a Cloud ``positions`` file (ASCII or binary, any ``arch``).
+
+    Raises
+    ------
+    ReadError
+        If the file is not a Cloud positions file, is truncated or its size does not match.
+    """
+    return read_positions_cells(path)[0]
+
+
+def read_positions_cells(
+    path: PathLike,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """Parcel centres and host cells from a Cloud ``positions`` file.
 
     Raises
     ------
@@ -70,7 +90,7 @@ def read_positions(path: PathLike) -> npt.NDArray[np.float64]:
     if n is None:
         raise scanner.error("expected the number of parcels")
     if n == 0 and scanner.peek() != b"(":
-        return np.empty((0, 3))
+        return np.empty((0, 3)), np.empty(0, dtype=np.int64)
     scanner.expect(b"(")
     data = scanner.data
     if binary:
@@ -98,13 +118,14 @@ def read_positions(path: PathLike) -> npt.NDArray[np.float64]:
                 "binary positions records are not '(' x y z celli ')' "
                 f"with arch {header.get('arch', 'LSB;label=32;scalar=64')!r}"
             )
-        return table["x"].astype(np.float64)
+        return table["x"].astype(np.float64), table["cell"].astype(np.int64)
     end = data.rfind(b")")
     rows = _ASCII_POSITION.findall(data, scanner.pos, end + 1)
     if len(rows) != n:
         raise scanner.error(f"the list declares {n} parcels but holds {len(rows)}")
     try:
-        return np.array(rows, dtype=np.float64).reshape(n, 3)
+        table = np.array(rows)
+        return table[:, :3].astype(np.float64).reshape(n, 3), table[:, 3].astype(np.int64)
     except ValueError:
         raise scanner.error("invalid numbers in an ASCII positions list") from None
 
@@ -176,7 +197,7 @@ def _read_one(folder: Path, parcels: str, forces: str | None) -> Snapshot:
             "missing: only the barycentric 'coordinates' file is there; rerun the solver with "
             "'InfoSwitches { writeLagrangianPositions 1; }' in system/controlDict",
         )
-    x = read_positions(folder / "positions")
+    x, cells = read_positions_cells(folder / "positions")
     n = len(x)
     if n == 0:
         raise ReadError(folder / "positions", "no parcels (zero particles)")
@@ -219,6 +240,7 @@ def _read_one(folder: Path, parcels: str, forces: str | None) -> Snapshot:
         u = None if u is None else np.repeat(u, reps, axis=0)
         frc = None if frc is None else np.repeat(frc, reps, axis=0)
         ids = None if ids is None else np.repeat(ids, reps)
+        cells = np.repeat(cells, reps)
     elif parcels == "volume":
         d = d * np.cbrt(count)
         frc = None if frc is None else frc * count[:, None]
@@ -226,7 +248,10 @@ def _read_one(folder: Path, parcels: str, forces: str | None) -> Snapshot:
         time = float(folder.parent.parent.name)
     except ValueError:
         time = None
-    return make_snapshot(folder, x, d, u, frc, ids, time, None)
+    snap = make_snapshot(folder, x, d, u, frc, ids, time, None)
+    case = folder.parent.parent.parent
+    mesh_case = case if (case / "constant" / "polyMesh" / "points").is_file() else None
+    return dataclasses.replace(snap, cells=cells, mesh_case=mesh_case)
 
 
 def read(

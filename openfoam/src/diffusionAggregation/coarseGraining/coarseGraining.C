@@ -212,6 +212,7 @@ Foam::coarseGraining::coarseGraining
 :
     mesh_(mesh),
     cloudName_(dict.getOrDefault<word>("cloud", "particles")),
+    cloudFormat_(dict.getOrDefault<word>("cloudFormat", "auto")),
     doAlpha_(false),
     doU_(false),
     doF_(false),
@@ -241,6 +242,17 @@ Foam::coarseGraining::coarseGraining
                 << "Unknown output '" << o << "' in outputs; valid: (alpha U F)"
                 << exit(FatalIOError);
         }
+    }
+
+    if
+    (
+        cloudFormat_ != "auto" && cloudFormat_ != "x"
+     && cloudFormat_ != "openfoam"
+    )
+    {
+        FatalIOErrorInFunction(dict)
+            << "cloudFormat must be auto, x or openfoam, got " << cloudFormat_
+            << exit(FatalIOError);
     }
 
     dropOutside_ = twoWay(dict, "outsideParticles", "error", "drop");
@@ -404,7 +416,8 @@ void Foam::coarseGraining::aggregate
     const scalarField& d,
     const vectorField& U,
     const vectorField& f,
-    runSummary& summary
+    runSummary& summary,
+    const scalarField& nParticle
 )
 {
     clockTime clock;
@@ -413,7 +426,11 @@ void Foam::coarseGraining::aggregate
     UPtr_.clear();
     FPtr_.clear();
 
-    const scalarField Vp((constant::mathematical::pi/6)*pow3(d));
+    scalarField Vp((constant::mathematical::pi/6)*pow3(d));
+    if (nParticle.size())
+    {
+        Vp *= nParticle;
+    }
     const scalar sumVp = accurateSum(Vp);
 
     // Seed
@@ -652,7 +669,8 @@ void Foam::coarseGraining::aggregate
         cloud.d(),
         doU_ ? cloud.U() : none,
         doF_ ? cloud.f() : none,
-        summary
+        summary,
+        cloud.nParticle()
     );
 }
 

@@ -32,6 +32,10 @@ Usage
     system/diffusionAggregateDict:
     \verbatim
     cloud            particles;     // <time>/lagrangian/<cloud>/
+    cloudFormat      auto;          // auto | x (diffagg's x, d, U, f files)
+                                    // | openfoam (a solver's Cloud: host
+                                    // cells, nParticle); auto: x if there
+                                    // is one, else openfoam
     outputs          (alpha U F);   // any subset; default: alpha, and U, F
                                     // when the cloud has U, f
     outsideParticles error;         // error | drop
@@ -86,6 +90,9 @@ class coarseGraining
 
         //- Cloud name
         word cloudName_;
+
+        //- Cloud format: auto | x | openfoam
+        word cloudFormat_;
 
         //- Requested outputs
         bool doAlpha_;
@@ -172,6 +179,7 @@ public:
         // Access
 
             const word& cloudName() const { return cloudName_; }
+            const word& cloudFormat() const { return cloudFormat_; }
             bool needU() const { return doU_; }
             bool anyOutput() const { return doAlpha_ || doU_ || doF_; }
             bool needF() const { return doF_; }
@@ -210,7 +218,9 @@ public:
 
         // Aggregation
 
-            //- Seed and smooth the requested fields from owned particles
+            //- Seed and smooth the requested fields from owned particles;
+            //  nParticle (particles per parcel, empty: one) weights each
+            //  particle's volume and momentum
             void aggregate
             (
                 const labelUList& cells,
@@ -218,7 +228,8 @@ public:
                 const scalarField& d,
                 const vectorField& U,
                 const vectorField& f,
-                runSummary& summary
+                runSummary& summary,
+                const scalarField& nParticle = scalarField::null()
             );
 
             //- Aggregate a particle cloud

@@ -24,6 +24,11 @@ License
 namespace Foam
 {
 
+static inline bool finiteValue(const label)
+{
+    return true;
+}
+
 static inline bool finiteValue(const scalar s)
 {
     return std::isfinite(s);
@@ -59,7 +64,20 @@ bool Foam::particleCloud::readField
     IOstream::streamFormat* format
 ) const
 {
-    const fileName file(dir_/fieldName);
+    return readFile(dir_/fieldName, mandatory, values, format);
+}
+
+
+template<class Type>
+bool Foam::particleCloud::readFile
+(
+    const fileName& file,
+    const bool mandatory,
+    Field<Type>& values,
+    IOstream::streamFormat* format
+) const
+{
+    const word fieldName(file.name());
 
     if (!isFile(file))
     {
@@ -182,9 +200,58 @@ Foam::fileName Foam::particleCloud::cloudDir
 }
 
 
-bool Foam::particleCloud::found(const Time& runTime, const word& cloudName)
+Foam::fileName Foam::particleCloud::localDir
+(
+    const Time& runTime,
+    const word& cloudName
+)
 {
-    return isFile(cloudDir(runTime, cloudName)/"x");
+    return runTime.timePath()/"lagrangian"/cloudName;
+}
+
+
+bool Foam::particleCloud::nativeIn(const fileName& dir)
+{
+    return isFile(dir/"coordinates") || isFile(dir/"positions");
+}
+
+
+Foam::word Foam::particleCloud::findFormat
+(
+    const Time& runTime,
+    const word& cloudName,
+    const word& requested
+)
+{
+    const bool x = isFile(cloudDir(runTime, cloudName)/"x");
+    const bool native = returnReduce
+    (
+        nativeIn(localDir(runTime, cloudName))
+     || nativeIn(cloudDir(runTime, cloudName)),
+        orOp<bool>()
+    );
+
+    if (requested == "x")
+    {
+        return x ? word("x") : word::null;
+    }
+    if (requested == "openfoam")
+    {
+        return native ? word("openfoam") : word::null;
+    }
+    // auto: an x cloud (diffagg's own, imported on purpose) first
+    return x ? word("x") : native ? word("openfoam") : word::null;
+}
+
+
+bool Foam::particleCloud::found
+(
+    const Time& runTime,
+    const word& cloudName,
+    const word& requested
+)
+{
+    return !findFormat(runTime, cloudName, requested).empty();
 }
 
 
@@ -197,7 +264,8 @@ Foam::particleCloud::particleCloud
     const bool readU,
     const bool readF,
     const bool dropOutside,
-    const bool latticeSearch
+    const bool latticeSearch,
+    const word& cloudFormat
 )
 :
     mesh_(mesh),
@@ -211,7 +279,35 @@ Foam::particleCloud::particleCloud
     format_(IOstream::BINARY),
     readTime_(0),
     locateTime_(0),
-    search_("octree")
+    search_("octree"),
+    cloudFormat_(findFormat(mesh.time(), cloudName, cloudFormat))
+{
+    if (cloudFormat_ == "openfoam")
+    {
+        readNative(readU);
+    }
+    else if (cloudFormat_ == "x")
+    {
+        readX(readU, readF, dropOutside, latticeSearch);
+    }
+    else
+    {
+        FatalErrorInFunction
+            << "No cloud " << cloudName << " (" << cloudFormat
+            << " format) in " << dir_ << exit(FatalError);
+    }
+}
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+void Foam::particleCloud::readX
+(
+    const bool readU,
+    const bool readF,
+    const bool dropOutside,
+    const bool latticeSearch
+)
 {
     clockTime clock;
 
@@ -250,11 +346,19 @@ Foam::particleCloud::particleCloud
 
     readTime_ = clock.timeIncrement();
 
-    // Locate: every particle is owned by exactly one cell on one rank
+    // Locate: every particle is owned by exactly one cell on one rank;
+    // the host cells of an imported OpenFOAM cloud are taken as they are
     boolList located;
     labelList allCells;
+    if (isFile(dir_/"cell"))
     {
-        const cellLocator locator(mesh, latticeSearch);
+        allCells = hostCells();
+        located.setSize(nTotal_, true);
+        search_ = "cloud";
+    }
+    else
+    {
+        const cellLocator locator(mesh_, latticeSearch);
         allCells = locator.locate(x, located);
         if (returnReduce(locator.lattice(), andOp<bool>()))
         {
@@ -344,11 +448,33 @@ Foam::particleCloud::particleCloud
 }
 
 
+// * * * * * * * * * * * * * Explicit Instantiation  * * * * * * * * * * * //
+
+// readFile is used by the other source files of the class
+template bool Foam::particleCloud::readFile<Foam::label>
+(
+    const fileName&, const bool, Field<label>&, IOstream::streamFormat*
+) const;
+template bool Foam::particleCloud::readFile<Foam::scalar>
+(
+    const fileName&, const bool, Field<scalar>&, IOstream::streamFormat*
+) const;
+template bool Foam::particleCloud::readFile<Foam::vector>
+(
+    const fileName&, const bool, Field<vector>&, IOstream::streamFormat*
+) const;
+
+
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
 Foam::tmp<Foam::scalarField> Foam::particleCloud::volumes() const
 {
-    return (constant::mathematical::pi/6)*pow3(d_);
+    tmp<scalarField> tV((constant::mathematical::pi/6)*pow3(d_));
+    if (nParticle_.size())
+    {
+        tV.ref() *= nParticle_;
+    }
+    return tV;
 }
 
 

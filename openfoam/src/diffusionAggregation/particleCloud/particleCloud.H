@@ -12,27 +12,45 @@ Class
     Foam::particleCloud
 
 Description
-    A particle cloud read from IOField files, validated, located on the mesh,
-    and reduced to the particles this processor owns.
+    A particle cloud read from files, validated, and reduced to the particles
+    this processor owns, with the host cell of each.  Two formats
+    (cloudFormat auto | x | openfoam):
 
-    Layout, in the (undecomposed) case:
+    x: IOField files, in the (undecomposed) case:
     \verbatim
         <time>/lagrangian/<cloud>/x    vectorField   positions [m]
         <time>/lagrangian/<cloud>/d    scalarField   diameters [m]
         <time>/lagrangian/<cloud>/U    vectorField   velocities [m/s]  (optional)
         <time>/lagrangian/<cloud>/f    vectorField   force of the fluid on
                                                      each particle [N] (optional)
+        <time>/lagrangian/<cloud>/cell labelField    host cells (optional)
     \endverbatim
     ASCII or binary (the FoamFile header says which).  The name \c x, not
     \c positions, keeps OpenFOAM's own Cloud readers (barycentric
-    \c positions / \c coordinates) away from it.
+    \c positions / \c coordinates) away from it.  Without \c cell the
+    particles are located (cellLocator, with its tie-break); in parallel
+    every rank reads the whole cloud, locates it in its own sub-mesh and
+    keeps the particles it owns.  With \c cell (diffagg import of an
+    OpenFOAM cloud on the same mesh) the host cells are taken as they are:
+    its header's nCells and pointsSHA1 (SHA-1 of the points of
+    constant/polyMesh/points as little-endian doubles) must match the mesh.
 
-    In parallel every rank reads the whole cloud from the undecomposed case,
-    locates it in its own sub-mesh, and keeps only the particles it owns
-    (cellLocator's tie-break), so transiently each rank holds all particles.
+    openfoam: a cloud written by an OpenFOAM solver (DPMFoam, MPPICFoam ...),
+    read with OpenFOAM's Cloud<passiveParticle>: barycentric \c coordinates
+    (v1706+) or the older \c positions, with \c d, optional \c U and
+    \c nParticle (particles per parcel, the weight of each parcel's volume
+    and momentum).  The host cell and the full-precision position come from
+    the cloud: no search, no tie-break.  In parallel each rank reads its own
+    processor<N>/<time>/lagrangian/<cloud>/ (decomposePar splits the cloud
+    with the mesh).  Each parcel's cell, tet face and tet point are checked
+    against the mesh, and the position against the cloud's \c positions
+    file when it is there, so a cloud of another mesh (or another
+    decomposition) is refused, naming its file.
 
 SourceFiles
     particleCloud.C
+    particleCloudHostCells.C
+    particleCloudNative.C
 
 \*---------------------------------------------------------------------------*/
 
@@ -84,6 +102,9 @@ class particleCloud
         //- Owned particle positions, diameters, velocities, forces
         vectorField positions_;
         scalarField d_;
+
+        //- Particles per parcel (empty: one each)
+        scalarField nParticle_;
         vectorField U_;
         vectorField f_;
         bool hasU_;
@@ -96,8 +117,11 @@ class particleCloud
         scalar readTime_;
         scalar locateTime_;
 
-        //- lattice | octree
+        //- lattice | octree | cloud (host cells from the cloud files)
         word search_;
+
+        //- x | openfoam
+        word cloudFormat_;
 
 
     // Private Member Functions
@@ -112,6 +136,35 @@ class particleCloud
             IOstream::streamFormat* format = nullptr
         ) const;
 
+        //- Read one IOField file at a path; false if absent and optional
+        template<class Type>
+        bool readFile
+        (
+            const fileName& file,
+            const bool mandatory,
+            Field<Type>& values,
+            IOstream::streamFormat* format = nullptr
+        ) const;
+
+        //- Read an x cloud: locate its particles (or take its cell file)
+        void readX
+        (
+            const bool readU,
+            const bool readF,
+            const bool dropOutside,
+            const bool latticeSearch
+        );
+
+        //- The local cells of the global host cells of the x cloud's cell
+        //  file (-1: another rank's), after checking its mesh signature
+        labelList hostCells() const;
+
+        //- Read an OpenFOAM cloud (this rank's part in parallel)
+        void readNative(const bool readU);
+
+        //- Check the parcels of an OpenFOAM cloud against the mesh
+        void checkNative(const class passiveParticleCloud& cloud) const;
+
 
 public:
 
@@ -120,8 +173,29 @@ public:
         //- The global folder of a cloud at the current time
         static fileName cloudDir(const Time& runTime, const word& cloudName);
 
+        //- The folder of this rank's part of a cloud at the current time
+        static fileName localDir(const Time& runTime, const word& cloudName);
+
+        //- True if an OpenFOAM (barycentric or positions) cloud is in dir
+        static bool nativeIn(const fileName& dir);
+
+        //- The format of the cloud at the current time (all ranks):
+        //  x, openfoam, or empty if there is none; requested is
+        //  auto, x or openfoam
+        static word findFormat
+        (
+            const Time& runTime,
+            const word& cloudName,
+            const word& requested = "auto"
+        );
+
         //- True if the cloud exists at the current time
-        static bool found(const Time& runTime, const word& cloudName);
+        static bool found
+        (
+            const Time& runTime,
+            const word& cloudName,
+            const word& requested = "auto"
+        );
 
 
     // Constructors
@@ -136,7 +210,8 @@ public:
             const bool readU,
             const bool readF,
             const bool dropOutside,
-            const bool latticeSearch = true
+            const bool latticeSearch = true,
+            const word& cloudFormat = "auto"
         );
 
         //- No copy construct
@@ -153,8 +228,18 @@ public:
         scalar readTime() const { return readTime_; }
         scalar locateTime() const { return locateTime_; }
 
-        //- How the particles were located: lattice (on every rank) or octree
+        //- How the particles were located: lattice (on every rank), octree
+        //  or cloud (host cells given by the cloud)
         const word& search() const { return search_; }
+
+        //- x or openfoam
+        const word& cloudFormat() const { return cloudFormat_; }
+
+        //- True if each rank read only its own part of the cloud
+        bool decomposed() const
+        {
+            return Pstream::parRun() && cloudFormat_ == "openfoam";
+        }
         const fileName& dir() const { return dir_; }
 
         //- Particles in the files (all ranks)
@@ -170,12 +255,15 @@ public:
         const labelList& cells() const { return cells_; }
         const vectorField& positions() const { return positions_; }
         const scalarField& d() const { return d_; }
+
+        //- Particles per parcel (empty: one each)
+        const scalarField& nParticle() const { return nParticle_; }
         bool hasU() const { return hasU_; }
         bool hasF() const { return hasF_; }
         const vectorField& U() const { return U_; }
         const vectorField& f() const { return f_; }
 
-        //- Owned particle volumes pi d^3/6
+        //- Owned particle volumes pi d^3/6 (times nParticle)
         tmp<scalarField> volumes() const;
 };
 

@@ -1,0 +1,289 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+Description
+    Reading a cloud written by an OpenFOAM solver (Cloud<passiveParticle>):
+    host cells and full-precision positions from the barycentric coordinates,
+    this rank's processor part in parallel, checked against the mesh.
+
+\*---------------------------------------------------------------------------*/
+
+#include "particleCloud.H"
+#include "passiveParticleCloud.H"
+#include "IFstream.H"
+#include "OSspecific.H"
+#include "clockTime.H"
+#include "volMesh.H"
+
+// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+// The parcel centres and cells of a Cloud's positions file
+static void readPositionsFile
+(
+    const objectRegistry& db,
+    const fileName& file,
+    pointField& points,
+    labelList& cells
+)
+{
+    IFstream is(file);
+    IOobject io
+    (
+        file.name(),
+        db.time().timeName(),
+        db,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE,
+        false
+    );
+    const bool binary = is.format() == IOstream::BINARY;
+    if (!io.readHeader(is))
+    {
+        FatalIOErrorInFunction(is)
+            << "Cannot read the FoamFile header of " << file
+            << exit(FatalIOError);
+    }
+    if
+    (
+        binary
+     && (
+            io.labelByteSize() != sizeof(label)
+         || io.scalarByteSize() != sizeof(scalar)
+        )
+    )
+    {
+        FatalIOErrorInFunction(is)
+            << "Binary cloud file " << file << " was written with label="
+            << 8*io.labelByteSize() << " scalar=" << 8*io.scalarByteSize()
+            << " bits; this build uses label=" << 8*sizeof(label)
+            << " scalar=" << 8*sizeof(scalar) << exit(FatalIOError);
+    }
+
+    const label n = readLabel(is);
+    points.setSize(n);
+    cells.setSize(n);
+    is.readBeginList("positions");
+    for (label i = 0; i < n; ++i)
+    {
+        if (is.format() == IOstream::ASCII)
+        {
+            is >> points[i] >> cells[i];
+        }
+        else
+        {
+            is.beginRawRead();
+            is.readRaw(reinterpret_cast<char*>(points[i].data()), sizeof(vector));
+            is.readRaw(reinterpret_cast<char*>(&cells[i]), sizeof(label));
+            is.endRawRead();
+        }
+    }
+    is.readEndList("positions");
+
+    if (is.bad() || is.fail())
+    {
+        FatalIOErrorInFunction(is)
+            << "Truncated or malformed list in " << file
+            << exit(FatalIOError);
+    }
+}
+
+} // End namespace Foam
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+void Foam::particleCloud::checkNative(const passiveParticleCloud& cloud) const
+{
+    const label nCells = mesh_.nCells();
+    const label nFaces = mesh_.nFaces();
+    const cellList& meshCells = mesh_.cells();
+    const faceList& faces = mesh_.faces();
+    const fileName file
+    (
+        dir_/(isFile(dir_/"coordinates") ? "coordinates" : "positions")
+    );
+
+    label i = 0;
+    for (const passiveParticle& p : cloud)
+    {
+        const label c = p.cell();
+        const label tf = p.tetFace();
+        const label tp = p.tetPt();
+        const bool ok =
+            c >= 0 && c < nCells
+         && tf >= 0 && tf < nFaces
+         && meshCells[c].found(tf)
+         && tp >= 1 && tp < faces[tf].size() - 1;
+        if (!ok)
+        {
+            FatalErrorInFunction
+                << "Parcel " << i << " of " << file << " lies in cell " << c
+                << " (tet face " << tf << ", tet point " << tp
+                << "), which is not a tet of this mesh (" << nCells
+                << " cells, " << nFaces << " faces): the cloud was written"
+                << " on another mesh or decomposition; nothing written"
+                << exit(FatalError);
+        }
+        ++i;
+    }
+
+    // The solver's own positions (writeLagrangianPositions): each parcel's
+    // cell, and its position within round-off of >= 6 significant digits
+    const fileName posFile(dir_/"positions");
+    if (!isFile(dir_/"coordinates") || !isFile(posFile))
+    {
+        return;
+    }
+    pointField written;
+    labelList writtenCells;
+    readPositionsFile(mesh_, posFile, written, writtenCells);
+    if (written.size() != cloud.size())
+    {
+        FatalErrorInFunction
+            << posFile << " holds " << written.size() << " parcels, "
+            << file << " " << cloud.size() << exit(FatalError);
+    }
+
+    const scalarField& V = mesh_.V();
+    i = 0;
+    for (const passiveParticle& p : cloud)
+    {
+        const point x(p.position());
+        const scalar tol = 1e-3*cbrt(V[p.cell()]) + 1e-5*mag(written[i]);
+        if (writtenCells[i] != p.cell() || mag(x - written[i]) > tol)
+        {
+            FatalErrorInFunction
+                << "Parcel " << i << " of " << file << " is at " << x
+                << " in cell " << p.cell() << " on this mesh, but "
+                << posFile << " has it at " << written[i] << " in cell "
+                << writtenCells[i] << ": the cloud was written on another"
+                << " mesh; nothing written" << exit(FatalError);
+        }
+        ++i;
+    }
+}
+
+
+void Foam::particleCloud::readNative(const bool readU)
+{
+    clockTime clock;
+    const Time& runTime = mesh_.time();
+    const fileName local(localDir(runTime, name_));
+
+    if (Pstream::parRun())
+    {
+        // decomposePar writes a part (possibly empty) on every processor
+        boolList have(Pstream::nProcs(), false);
+        have[Pstream::myProcNo()] = nativeIn(local);
+        Pstream::gatherList(have);
+        Pstream::scatterList(have);
+
+        if (!have.found(true))
+        {
+            FatalErrorInFunction
+                << "The OpenFOAM cloud " << dir_ << " is not decomposed:"
+                << " run decomposePar (it splits the cloud with the mesh),"
+                << " then diffusionAggregate -parallel; nothing written"
+                << exit(FatalError);
+        }
+        OStringStream missing;
+        forAll(have, proci)
+        {
+            if (!have[proci])
+            {
+                missing
+                    << "    "
+                    << runTime.globalPath()/("processor" + Foam::name(proci))
+                      /runTime.timeName()/"lagrangian"/name_/"coordinates"
+                    << nl;
+            }
+        }
+        if (!missing.str().empty())
+        {
+            FatalErrorInFunction
+                << "Missing part of the decomposed cloud " << name_
+                << " at time " << runTime.timeName() << ":" << nl
+                << missing.str().c_str()
+                << "    (the other processors have theirs): decompose it"
+                << " again with decomposePar -force; nothing written"
+                << exit(FatalError);
+        }
+    }
+    dir_ = local;
+
+    const passiveParticleCloud cloud(mesh_, name_, false);
+    checkNative(cloud);
+
+    const label n = cloud.size();
+    nTotal_ = returnReduce(n, sumOp<label>());
+    index_ = identity(n);
+    cells_.setSize(n);
+    positions_.setSize(n);
+    {
+        label i = 0;
+        for (const passiveParticle& p : cloud)
+        {
+            cells_[i] = p.cell();
+            positions_[i] = p.position();
+            ++i;
+        }
+    }
+
+    const auto checkSize = [&](const word& nm, const label size)
+    {
+        if (size != n)
+        {
+            FatalErrorInFunction
+                << "List lengths disagree in cloud " << dir_ << ": it has "
+                << n << " parcels, " << nm << " has " << size << " entries"
+                << exit(FatalError);
+        }
+    };
+    const auto checkPositive = [&](const word& nm, const scalarField& s)
+    {
+        forAll(s, i)
+        {
+            if (!(s[i] > 0))
+            {
+                FatalErrorInFunction
+                    << nm << "[" << i << "] = " << s[i] << " <= 0 in "
+                    << dir_/nm << exit(FatalError);
+            }
+        }
+    };
+
+    readFile(dir_/"d", true, d_, &format_);
+    checkSize("d", d_.size());
+    checkPositive("d", d_);
+
+    if (readFile(dir_/"nParticle", false, nParticle_))
+    {
+        checkSize("nParticle", nParticle_.size());
+        checkPositive("nParticle", nParticle_);
+    }
+
+    if (readU)
+    {
+        hasU_ = returnReduce(readFile(dir_/"U", false, U_), orOp<bool>());
+        if (hasU_)
+        {
+            checkSize("U", U_.size());
+        }
+    }
+
+    search_ = "cloud";
+    readTime_ = clock.timeIncrement();
+}
+
+
+// ************************************************************************* //
