@@ -125,6 +125,7 @@ def write_cloud(
     cloud: str = DEFAULT_CLOUD,
     binary: bool = True,
     cells: npt.ArrayLike | None = None,
+    nprocs: int = 1,
 ) -> Path:
     """Validate particle data and write it as a cloud ``diffusionAggregate`` reads.
 
@@ -152,21 +153,51 @@ def write_cloud(
     cells
         Optional ``(N,)`` host cells in the case's mesh (file ``cell``, stamped with the mesh's
         cell count and points SHA-1); only for particles tracked on this very mesh.
+    nprocs
+        With ``nprocs > 1``, a decomposed cloud: each particle goes to
+        ``processor<r>/<time>/lagrangian/<cloud>/`` of the rank ``r`` whose cell centre is
+        nearest (the case must be decomposed for ``nprocs`` ranks; ``diffusionAggregate
+        -parallel`` hands particles on to the rank that owns them). Every part is written,
+        empty ones too; the header of each ``x`` records ``nProcs``.
 
     Returns
     -------
     pathlib.Path
-        The cloud folder.
+        The cloud folder (of ``processor0`` when decomposed).
 
     Raises
     ------
     ConfigError
         If the data is invalid (wrong shape, non-finite values, diameters <= 0, unequal lengths,
-        host cells that are not cells of the mesh).
+        host cells that are not cells of the mesh), or ``nprocs`` does not match the case's
+        decomposition or comes with ``cells``.
     WriteError
         If a file cannot be written.
     """
     data = _check(positions, diameters, velocities, forces)
+    if nprocs > 1:
+        if cells is not None:
+            raise ConfigError(
+                "host cells are not written into a decomposed cloud: decompose an OpenFOAM "
+                "cloud with decomposePar and read it with cloudFormat openfoam"
+            )
+        from ._decompose import particle_ranks
+
+        ranks = particle_ranks(case, data.positions, nprocs)
+        folders = []
+        for rank in range(nprocs):
+            part = np.flatnonzero(ranks == rank)
+            folders.append(
+                _write_files(
+                    Path(case) / f"processor{rank}",
+                    time,
+                    cloud,
+                    Cloud(*(None if v is None else v[part] for v in _fields(data))),
+                    binary,
+                    {"nProcs": str(nprocs)},
+                )
+            )
+        return folders[0]
     folder = cloud_path(case, time, cloud)
     location = f"{time}/lagrangian/{cloud}"
     host = None
@@ -181,14 +212,7 @@ def write_cloud(
                 f"cells: particle {int(bad[0])} has cell {int(host[bad[0]])}, not a cell of "
                 f"the mesh of {case} ({n_cells} cells)"
             )
-    for attr, name in _FILES.items():
-        values = getattr(data, attr)
-        path = folder / name
-        if values is None:
-            path.unlink(missing_ok=True)
-            continue
-        cls = "scalarField" if values.ndim == 1 else "vectorField"
-        write_field_list(path, values, cls, name, binary=binary, location=location)
+    _write_files(case, time, cloud, data, binary)
     if host is None:
         (folder / "cell").unlink(missing_ok=True)
     else:
@@ -196,6 +220,35 @@ def write_cloud(
         write_field_list(
             folder / "cell", host, "labelField", binary=binary, location=location, header=signature
         )
+    return folder
+
+
+def _fields(data: Cloud) -> list[npt.NDArray[np.float64] | None]:
+    return [getattr(data, attr) for attr in _FILES]
+
+
+def _write_files(
+    case: PathLike,
+    time: str,
+    cloud: str,
+    data: Cloud,
+    binary: bool,
+    header: dict[str, str] | None = None,
+) -> Path:
+    """The files x, d, U, f of a cloud (optional ones not given are removed)."""
+    folder = cloud_path(case, time, cloud)
+    location = f"{time}/lagrangian/{cloud}"
+    for attr, name in _FILES.items():
+        values = getattr(data, attr)
+        path = folder / name
+        if values is None:
+            path.unlink(missing_ok=True)
+            continue
+        cls = "scalarField" if values.ndim == 1 else "vectorField"
+        extra = header if name == "x" else None
+        write_field_list(path, values, cls, name, binary=binary, location=location, header=extra)
+    if header is not None:
+        (folder / "cell").unlink(missing_ok=True)
     return folder
 
 

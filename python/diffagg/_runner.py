@@ -208,6 +208,7 @@ def run_aggregate(
     nprocs: int = 1,
     time: str | None = None,
     decomposition: str = "simple",
+    decompose: bool = True,
 ) -> dict[str, Any]:
     """Run ``diffusionAggregate`` on a case and return its JSON summary.
 
@@ -227,6 +228,9 @@ def run_aggregate(
         Time to process (``-time``); default: the utility's default.
     decomposition
         Method for a new ``decomposeParDict``: ``simple``, ``hierarchical`` or ``manual``.
+    decompose
+        Run ``decomposePar -force`` first (default). ``False`` keeps the case's processor
+        folders as they are: a decomposed cloud (``write_cloud(..., nprocs=N)``) lives there.
 
     Returns
     -------
@@ -240,8 +244,9 @@ def run_aggregate(
     if nprocs <= 1:
         run_application(case, UTILITY, time_args)
         return read_summary(case, time)
-    ensure_decompose_par_dict(case, nprocs, decomposition)
-    run_application(case, "decomposePar", ["-force", *time_args])
+    if decompose:
+        ensure_decompose_par_dict(case, nprocs, decomposition)
+        run_application(case, "decomposePar", ["-force", *time_args])
     run_application(case, UTILITY, time_args, nprocs=nprocs)
     fields = output_fields(case)
     written = [

@@ -193,10 +193,15 @@ def _import(args: argparse.Namespace) -> int:
         cloud=args.cloud,
         binary=not args.ascii,
         cells=False if args.no_cells else None,
+        nprocs=args.np,
         **options,
     )
     for folder in written:
-        n = len(read_cloud(args.case, folder.parent.parent.name, args.cloud))
+        time_name = folder.parent.parent.name
+        cases = (
+            [args.case / f"processor{r}" for r in range(args.np)] if args.np > 1 else [args.case]
+        )
+        n = sum(len(read_cloud(c, time_name, args.cloud)) for c in cases)
         print(f"{folder}: {n} particles")
     print(f"imported {len(written)} snapshot(s) into {args.case}")
     return 0
@@ -343,6 +348,12 @@ def _parser() -> argparse.ArgumentParser:
     imp.add_argument("--source-cloud", default=None, help="OpenFOAM: cloud name in the source")
     imp.add_argument("--cloud", default="particles", help="cloud name in CASE (particles)")
     imp.add_argument("--ascii", action="store_true", help="write ASCII instead of binary")
+    imp.add_argument(
+        "--np",
+        type=int,
+        default=1,
+        help="write a decomposed cloud for N ranks (decomposePar the case first)",
+    )
     imp.add_argument(
         "--no-cells",
         action="store_true",

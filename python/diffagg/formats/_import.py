@@ -68,6 +68,7 @@ def import_dem(
     check_bounds: bool = True,
     progress: bool | None = None,
     cells: bool | None = None,
+    nprocs: int = 1,
     **options: Any,
 ) -> list[Path]:
     """Import DEM particle data into a case: one cloud time folder per snapshot.
@@ -103,6 +104,9 @@ def import_dem(
         ``None`` (default): kept when the source case's mesh is this case's mesh (same number
         of cells, same SHA-1 of the points), an error when it is another mesh; ``False``: never
         (the particles are located by their positions).
+    nprocs
+        Write decomposed clouds, one part per rank of the case's decomposition (see
+        :func:`diffagg.write_cloud`); run ``decomposePar`` for ``nprocs`` ranks first.
     **options
         Passed to the format's reader (``units``, ``dt``, ``diameter``, ``forces``, ``parcels``,
         ``cloud`` of the source ...); for ``openfoam`` sources use ``source_cloud=``.
@@ -168,6 +172,12 @@ def import_dem(
                     f"bounding box {lo.tolist()} - {hi.tolist()} (first {first}); wrong units?"
                 )
     host = [_host_cells(case, snap) if cells is not False else None for snap in snapshots]
+    if nprocs > 1 and any(h is not None for h in host):
+        raise ConfigError(
+            f"{snapshots[0].source}: an OpenFOAM cloud on this mesh is decomposed with the case "
+            "(decomposePar) and read per processor with cloudFormat openfoam, which keeps the "
+            "solver's host cells; pass cells=False (--no-cells) to split it by positions instead"
+        )
     show = progress if progress is not None else len(snapshots) > 10
     order = sorted(range(len(names)), key=lambda i: float(names[i]))
     items = [(names[i], snapshots[i], host[i]) for i in order]
@@ -188,6 +198,7 @@ def import_dem(
                 cloud=cloud,
                 binary=binary,
                 cells=snap_cells,
+                nprocs=nprocs,
             )
         )
     return written

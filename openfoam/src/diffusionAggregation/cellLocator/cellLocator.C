@@ -301,7 +301,29 @@ void Foam::cellLocator::reduceOwners(labelList& owner)
 }
 
 
+Foam::vector Foam::cellLocator::nudgeDirection()
+{
+    // A generic direction: no mesh face is likely to contain it
+    return normalised(vector(1.0, 0.7548776662466927, 0.5698402909980532));
+}
+
+
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::labelList Foam::cellLocator::locateLocal
+(
+    const UList<point>& points
+) const
+{
+    const vector nudge(h_*nudgeDirection());
+    labelList cells(points.size(), -1);
+    forAll(points, i)
+    {
+        cells[i] = findCell(points[i] + nudge);
+    }
+    return cells;
+}
+
 
 Foam::labelList Foam::cellLocator::locate
 (
@@ -309,11 +331,7 @@ Foam::labelList Foam::cellLocator::locate
     boolList& located
 ) const
 {
-    // A generic direction: no mesh face is likely to contain it
-    const vector t
-    (
-        normalised(vector(1.0, 0.7548776662466927, 0.5698402909980532))
-    );
+    const vector t(nudgeDirection());
 
     // Sign patterns tried in turn; the last (zero) is the unnudged point
     static const scalar signs[9][3] =

@@ -116,6 +116,9 @@ class cellLocator
         //- Lowest owner code of each point over the ranks
         static void reduceOwners(labelList& owner);
 
+        //- The fixed, generic direction of the nudge
+        static vector nudgeDirection();
+
 
 public:
 
@@ -140,6 +143,13 @@ public:
         //  A point found at a periodic image is moved to that image on
         //  the rank that owns it.
         labelList locate(UList<point>& points, boolList& located) const;
+
+        //- The local cell of each point moved by the first nudge, -1 if
+        //  it is not in this rank's cells; no communication.  A point
+        //  placed here is owned here by locate() too (the first pass
+        //  decides and the nudged point lies in one cell), so only the
+        //  others need locate() on every rank (decomposed clouds).
+        labelList locateLocal(const UList<point>& points) const;
 
         //- The periodic shifts tried for points outside every cell
         const vectorField& shifts() const { return shifts_; }

@@ -223,7 +223,12 @@ Foam::word Foam::particleCloud::findFormat
     const word& requested
 )
 {
-    const bool x = isFile(cloudDir(runTime, cloudName)/"x");
+    const bool x = returnReduce
+    (
+        isFile(cloudDir(runTime, cloudName)/"x")
+     || isFile(localDir(runTime, cloudName)/"x"),
+        orOp<bool>()
+    );
     const bool native = returnReduce
     (
         nativeIn(localDir(runTime, cloudName))
@@ -280,7 +285,8 @@ Foam::particleCloud::particleCloud
     readTime_(0),
     locateTime_(0),
     search_("octree"),
-    cloudFormat_(findFormat(mesh.time(), cloudName, cloudFormat))
+    cloudFormat_(findFormat(mesh.time(), cloudName, cloudFormat)),
+    decomposed_(false)
 {
     if (cloudFormat_ == "openfoam")
     {
@@ -301,6 +307,57 @@ Foam::particleCloud::particleCloud
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
+void Foam::particleCloud::dropOutsideParticles
+(
+    const UList<point>& x,
+    const scalarField& d,
+    const boolList& located,
+    const bool dropOutside
+)
+{
+    DynamicList<label> outside;
+    forAll(located, i)
+    {
+        if (!located[i])
+        {
+            outside.append(i);
+        }
+    }
+
+    if (outside.size())
+    {
+        nDropped_ = outside.size();
+        forAll(outside, i)
+        {
+            droppedVolume_ +=
+                constant::mathematical::pi/6*pow3(d[outside[i]]);
+        }
+
+        if (!dropOutside)
+        {
+            OStringStream first;
+            first.precision(8);
+            for (label i = 0; i < min(outside.size(), label(5)); ++i)
+            {
+                first << "    particle " << outside[i] << " at "
+                    << x[outside[i]] << nl;
+            }
+            FatalErrorInFunction
+                << nDropped_ << " of " << nTotal_ << " particles in "
+                << dir_ << " are outside the mesh; the first:" << nl
+                << first.str().c_str()
+                << "Set 'outsideParticles drop;' to drop them with a warning"
+                << exit(FatalError);
+        }
+
+        WarningInFunction
+            << "Dropped " << nDropped_ << " of " << nTotal_
+            << " particles outside the mesh (volume " << droppedVolume_
+            << ") from " << dir_ << endl;
+    }
+}
+
+
 void Foam::particleCloud::readX
 (
     const bool readU,
@@ -309,6 +366,12 @@ void Foam::particleCloud::readX
     const bool latticeSearch
 )
 {
+    if (Pstream::parRun() && returnReduce(isFile(localDir(mesh_.time(), name_)/"x"), orOp<bool>()))
+    {
+        readDecomposedX(readU, readF, dropOutside, latticeSearch);
+        return;
+    }
+
     clockTime clock;
 
     // Every rank reads the whole cloud from the undecomposed case: x and d
@@ -367,46 +430,7 @@ void Foam::particleCloud::readX
     }
     locateTime_ = clock.timeIncrement();
 
-    DynamicList<label> outside;
-    forAll(located, i)
-    {
-        if (!located[i])
-        {
-            outside.append(i);
-        }
-    }
-
-    if (outside.size())
-    {
-        nDropped_ = outside.size();
-        forAll(outside, i)
-        {
-            droppedVolume_ +=
-                constant::mathematical::pi/6*pow3(d[outside[i]]);
-        }
-
-        if (!dropOutside)
-        {
-            OStringStream first;
-            first.precision(8);
-            for (label i = 0; i < min(outside.size(), label(5)); ++i)
-            {
-                first << "    particle " << outside[i] << " at "
-                    << x[outside[i]] << nl;
-            }
-            FatalErrorInFunction
-                << nDropped_ << " of " << nTotal_ << " particles in "
-                << dir_ << " are outside the mesh; the first:" << nl
-                << first.str().c_str()
-                << "Set 'outsideParticles drop;' to drop them with a warning"
-                << exit(FatalError);
-        }
-
-        WarningInFunction
-            << "Dropped " << nDropped_ << " of " << nTotal_
-            << " particles outside the mesh (volume " << droppedVolume_
-            << ") from " << dir_ << endl;
-    }
+    dropOutsideParticles(x, d, located, dropOutside);
 
     DynamicList<label> mine(nTotal_/max(Pstream::nProcs(), 1) + 1);
     forAll(allCells, i)

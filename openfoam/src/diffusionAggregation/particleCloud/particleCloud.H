@@ -51,6 +51,7 @@ SourceFiles
     particleCloud.C
     particleCloudHostCells.C
     particleCloudNative.C
+    particleCloudDecomposed.C
 
 \*---------------------------------------------------------------------------*/
 
@@ -123,6 +124,9 @@ class particleCloud
         //- x | openfoam
         word cloudFormat_;
 
+        //- Each rank read its own part of the cloud
+        bool decomposed_;
+
 
     // Private Member Functions
 
@@ -153,6 +157,33 @@ class particleCloud
             const bool readF,
             const bool dropOutside,
             const bool latticeSearch
+        );
+
+        //- Read this rank's part of a decomposed x cloud
+        //  (processor<N>/<time>/lagrangian/<cloud>/): particles located
+        //  here are kept, the others are located on every rank and go to
+        //  the rank that owns them
+        void readDecomposedX
+        (
+            const bool readU,
+            const bool readF,
+            const bool dropOutside,
+            const bool latticeSearch
+        );
+
+        //- Fatal error naming the processor parts of a decomposed cloud
+        //  that are missing (here: this rank has its part; file: the
+        //  part's file to name)
+        void checkParts(const word& file, const bool here) const;
+
+        //- Count (and drop, or fail on) the particles no rank located
+        //  (located: the same on every rank)
+        void dropOutsideParticles
+        (
+            const UList<point>& x,
+            const scalarField& d,
+            const boolList& located,
+            const bool dropOutside
         );
 
         //- The local cells of the global host cells of the x cloud's cell
@@ -236,10 +267,7 @@ public:
         const word& cloudFormat() const { return cloudFormat_; }
 
         //- True if each rank read only its own part of the cloud
-        bool decomposed() const
-        {
-            return Pstream::parRun() && cloudFormat_ == "openfoam";
-        }
+        bool decomposed() const { return decomposed_; }
         const fileName& dir() const { return dir_; }
 
         //- Particles in the files (all ranks)

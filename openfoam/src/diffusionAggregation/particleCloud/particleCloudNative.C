@@ -182,13 +182,7 @@ void Foam::particleCloud::readNative(const bool readU)
 
     if (Pstream::parRun())
     {
-        // decomposePar writes a part (possibly empty) on every processor
-        boolList have(Pstream::nProcs(), false);
-        have[Pstream::myProcNo()] = nativeIn(local);
-        Pstream::gatherList(have);
-        Pstream::scatterList(have);
-
-        if (!have.found(true))
+        if (!returnReduce(nativeIn(local), orOp<bool>()))
         {
             FatalErrorInFunction
                 << "The OpenFOAM cloud " << dir_ << " is not decomposed:"
@@ -196,28 +190,9 @@ void Foam::particleCloud::readNative(const bool readU)
                 << " then diffusionAggregate -parallel; nothing written"
                 << exit(FatalError);
         }
-        OStringStream missing;
-        forAll(have, proci)
-        {
-            if (!have[proci])
-            {
-                missing
-                    << "    "
-                    << runTime.globalPath()/("processor" + Foam::name(proci))
-                      /runTime.timeName()/"lagrangian"/name_/"coordinates"
-                    << nl;
-            }
-        }
-        if (!missing.str().empty())
-        {
-            FatalErrorInFunction
-                << "Missing part of the decomposed cloud " << name_
-                << " at time " << runTime.timeName() << ":" << nl
-                << missing.str().c_str()
-                << "    (the other processors have theirs): decompose it"
-                << " again with decomposePar -force; nothing written"
-                << exit(FatalError);
-        }
+        // decomposePar writes a part (possibly empty) on every processor
+        checkParts("coordinates", nativeIn(local));
+        decomposed_ = true;
     }
     dir_ = local;
 
