@@ -86,10 +86,14 @@ def test_particle_on_processor_face(tmp_path: Path, written_to: str) -> None:
     if written_to == "nearest":
         diffagg.write_cloud(case, **p, nprocs=2)
     else:
-        full, empty = (0, 1) if written_to == "rank0" else (1, 0)
-        diffagg.write_cloud(case / f"processor{full}", **p)
-        none = {k: v[:0] for k, v in p.items()}
-        diffagg.write_cloud(case / f"processor{empty}", **none)
+        # every particle in one part, the other part empty
+        full = 0 if written_to == "rank0" else 1
+        for rank in (0, 1):
+            part = {k: v if rank == full else v[:0] for k, v in p.items()}
+            folder = diffagg.write_cloud(case / f"processor{rank}", **part)
+            diffagg.write_field_list(
+                folder / "x", part["positions"], "vectorField", header={"nProcs": "2"}
+            )
     summary = diffagg.run_aggregate(case, nprocs=2, decompose=False)
     assert summary["particles"]["total"] == summary["particles"]["located"] == n
     assert summary["particles"]["dropped"] == 0

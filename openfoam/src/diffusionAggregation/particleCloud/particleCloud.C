@@ -216,6 +216,19 @@ bool Foam::particleCloud::nativeIn(const fileName& dir)
 }
 
 
+Foam::label Foam::particleCloud::xParts(const fileName& dir)
+{
+    if (!isFile(dir/"x"))
+    {
+        return -1;
+    }
+    IFstream hs(dir/"x");
+    const token first(hs);
+    const dictionary header(hs);
+    return header.getOrDefault<label>("nProcs", -1);
+}
+
+
 Foam::word Foam::particleCloud::findFormat
 (
     const Time& runTime,
@@ -226,7 +239,7 @@ Foam::word Foam::particleCloud::findFormat
     const bool x = returnReduce
     (
         isFile(cloudDir(runTime, cloudName)/"x")
-     || isFile(localDir(runTime, cloudName)/"x"),
+     || xParts(localDir(runTime, cloudName)) >= 0,
         orOp<bool>()
     );
     const bool native = returnReduce
@@ -366,7 +379,13 @@ void Foam::particleCloud::readX
     const bool latticeSearch
 )
 {
-    if (Pstream::parRun() && returnReduce(isFile(localDir(mesh_.time(), name_)/"x"), orOp<bool>()))
+    // A decomposed x cloud: parts with diffagg's nProcs header entry (an x
+    // that decomposePar split along with an OpenFOAM cloud is not one)
+    if
+    (
+        Pstream::parRun()
+     && returnReduce(xParts(localDir(mesh_.time(), name_)) >= 0, orOp<bool>())
+    )
     {
         readDecomposedX(readU, readF, dropOutside, latticeSearch);
         return;

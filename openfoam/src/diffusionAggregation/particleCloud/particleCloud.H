@@ -210,6 +210,10 @@ public:
         //- True if an OpenFOAM (barycentric or positions) cloud is in dir
         static bool nativeIn(const fileName& dir);
 
+        //- The nProcs entry of the header of dir/x: the number of parts of
+        //  a decomposed x cloud (diffagg's write_cloud), -1 if none
+        static label xParts(const fileName& dir);
+
         //- The format of the cloud at the current time (all ranks):
         //  x, openfoam, or empty if there is none; requested is
         //  auto, x or openfoam

@@ -121,17 +121,14 @@ void Foam::particleCloud::readDecomposedX
     clockTime clock;
 
     const fileName local(localDir(mesh_.time(), name_));
-    checkParts("x", isFile(local/"x"));
+    checkParts("x", xParts(local) >= 0);
     dir_ = local;
     decomposed_ = true;
 
     // The number of ranks the cloud was split for (diffagg's header entry)
     {
-        IFstream hs(dir_/"x");
-        const token first(hs);
-        const dictionary header(hs);
-        const label nProcs = header.getOrDefault<label>("nProcs", -1);
-        if (nProcs >= 0 && nProcs != Pstream::nProcs())
+        const label nProcs = xParts(dir_);
+        if (nProcs != Pstream::nProcs())
         {
             FatalErrorInFunction
                 << "Cloud file " << dir_/"x" << " is part of a cloud"
