@@ -1,0 +1,211 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "cloudCoarseGraining.H"
+#include "basicKinematicParcel.H"
+#include "basicKinematicCollidingParcel.H"
+#include "basicKinematicMPPICParcel.H"
+#include "Cloud.H"
+#include "runSummary.H"
+#include "addToRunTimeSelectionTable.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace functionObjects
+{
+    defineTypeNameAndDebug(cloudCoarseGraining, 0);
+
+    addToRunTimeSelectionTable
+    (
+        functionObject,
+        cloudCoarseGraining,
+        dictionary
+    );
+}
+}
+
+
+// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+// The owned parcels of a cloud of parcel type ParcelType, if it is one
+template<class ParcelType>
+static bool collect
+(
+    const cloud& c,
+    labelList& cells,
+    vectorField& positions,
+    scalarField& d,
+    vectorField& U,
+    scalarField& nParticle
+)
+{
+    const auto* parcels = dynamic_cast<const Cloud<ParcelType>*>(&c);
+    if (!parcels)
+    {
+        return false;
+    }
+    const label n = parcels->size();
+    cells.setSize(n);
+    positions.setSize(n);
+    d.setSize(n);
+    U.setSize(n);
+    nParticle.setSize(n);
+    label i = 0;
+    for (const ParcelType& p : *parcels)
+    {
+        cells[i] = p.cell();
+        positions[i] = p.position();
+        d[i] = p.d();
+        U[i] = p.U();
+        nParticle[i] = p.nParticle();
+        ++i;
+    }
+    return true;
+}
+
+} // End namespace Foam
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::functionObjects::cloudCoarseGraining::cloudCoarseGraining
+(
+    const word& name,
+    const Time& runTime,
+    const dictionary& dict
+)
+:
+    fvMeshFunctionObject(name, runTime, dict)
+{
+    read(dict);
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+bool Foam::functionObjects::cloudCoarseGraining::read(const dictionary& dict)
+{
+    fvMeshFunctionObject::read(dict);
+
+    dictionary keys(dict);
+    if (!keys.found("outputs"))
+    {
+        keys.add("outputs", wordList({"alpha", "U"}));
+    }
+    if (keys.get<wordList>("outputs").found("F"))
+    {
+        FatalIOErrorInFunction(dict)
+            << "outputs: F needs the fluid force on each parcel, which a"
+            << " solver's cloud does not hold; use (alpha U)"
+            << exit(FatalIOError);
+    }
+
+    Info<< type() << " " << name() << ":" << nl;
+    aggregator_.reset(new Foam::coarseGraining(mesh_, keys));
+    Info<< endl;
+
+    return true;
+}
+
+
+bool Foam::functionObjects::cloudCoarseGraining::execute()
+{
+    return true;
+}
+
+
+bool Foam::functionObjects::cloudCoarseGraining::write()
+{
+    const word& cloudName = aggregator_->cloudName();
+    const cloud* c = mesh_.findObject<cloud>(cloudName);
+    if (!c)
+    {
+        FatalErrorInFunction
+            << "No cloud " << cloudName << " in the registry of "
+            << mesh_.name() << "; clouds: " << mesh_.sortedNames<cloud>()
+            << exit(FatalError);
+    }
+
+    labelList cells;
+    vectorField positions;
+    scalarField d;
+    vectorField U;
+    scalarField nParticle;
+    if
+    (
+        !collect<basicKinematicCollidingParcel>
+        (
+            *c, cells, positions, d, U, nParticle
+        )
+     && !collect<basicKinematicMPPICParcel>(*c, cells, positions, d, U, nParticle)
+     && !collect<basicKinematicParcel>(*c, cells, positions, d, U, nParticle)
+    )
+    {
+        FatalErrorInFunction
+            << "Cloud " << cloudName << " (" << c->type() << ") is not a"
+            << " cloud of basicKinematicParcel, basicKinematicCollidingParcel"
+            << " or basicKinematicMPPICParcel" << exit(FatalError);
+    }
+
+    clockTime clock;
+    runSummary summary;
+    summary.add("time", time_.timeName());
+    summary.add("cloud", cloudName);
+    summary.add("nProcs", Pstream::nProcs());
+    summary.add("nCells", returnReduce(mesh_.nCells(), sumOp<label>()));
+    summary.add("seeding", aggregator_->seeding().type());
+    summary.add("smoothing", aggregator_->smoothing().type());
+    dictionary particles;
+    particles.add("total", returnReduce(cells.size(), sumOp<label>()));
+    particles.add("search", word("cloud"));
+    particles.add("format", word("registry"));
+    summary.add("particles", particles);
+
+    const vectorField none;
+    aggregator_->aggregate
+    (
+        cells,
+        positions,
+        d,
+        U,
+        none,
+        summary,
+        nParticle
+    );
+    aggregator_->write();
+    summary.subDictOrAdd("timing").add("total", clock.elapsedTime());
+
+    const fileName summaryFile
+    (
+        time_.globalPath()/"postProcessing"/name()/time_.timeName()
+       /"summary.json"
+    );
+    if (!summary.writeJSON(summaryFile))
+    {
+        FatalErrorInFunction
+            << "Could not write " << summaryFile << exit(FatalError);
+    }
+
+    Info<< type() << " " << name() << ": " << aggregator_->alphaName()
+        << " of " << returnReduce(cells.size(), sumOp<label>())
+        << " parcels written" << endl;
+
+    return true;
+}
+
+
+// ************************************************************************* //
