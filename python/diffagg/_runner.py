@@ -215,8 +215,9 @@ def run_aggregate(
     Serial: ``diffusionAggregate -case <case> [-time t]``. Parallel: make
     ``system/decomposeParDict`` ask for ``nprocs`` subdomains (written with ``decomposition`` if
     absent), ``decomposePar -force``, ``mpirun -np nprocs diffusionAggregate -parallel``, then
-    ``reconstructPar -fields '(<outputs>)' -noLagrangian`` for the times written. The cloud stays
-    in the undecomposed case; every rank reads it from there.
+    ``reconstructPar -fields '(<outputs>)' -noLagrangian`` for the times written. An x cloud in
+    the undecomposed case is read whole by every rank; decomposePar splits a native OpenFOAM
+    cloud with the case; a decomposed x cloud needs ``decompose=False``.
 
     Parameters
     ----------

@@ -62,6 +62,7 @@ def test_decomposed_cloud_equals_undecomposed(tmp_path: Path, grading: bool) -> 
     assert not (case / TIME / "lagrangian" / "particles" / "x").exists()
     summary = diffagg.run_aggregate(case, nprocs=2, decompose=False)
     assert summary["particles"]["total"] == summary["particles"]["located"] == 400
+    assert len(summary["peakMemoryMB"]) == 2 and min(summary["peakMemoryMB"]) > 10
     _assert_same(case, reference)
 
 

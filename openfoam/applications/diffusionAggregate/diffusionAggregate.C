@@ -184,6 +184,7 @@ int main(int argc, char *argv[])
         sampling.write(cloud);
         summary.subDict("timing").add("write", clock.timeIncrement());
         summary.subDict("timing").add("total", clock.elapsedTime());
+        summary.add("peakMemoryMB", runSummary::peakMemoryPerRank());
 
         const dictionary& fields = summary.subDict("fields");
         for (const entry& e : fields)

@@ -11,6 +11,8 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "runSummary.H"
+#include <fstream>
+#include <cstdlib>
 #include "OFstream.H"
 #include "OSspecific.H"
 #include "Pstream.H"
@@ -171,6 +173,25 @@ bool Foam::runSummary::writeJSON(const fileName& file) const
         }
     }
     return mv(tmpFile, file);
+}
+
+
+Foam::List<Foam::scalar> Foam::runSummary::peakMemoryPerRank()
+{
+    List<scalar> peak(Pstream::nProcs(), Zero);
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+    {
+        if (line.compare(0, 6, "VmHWM:") == 0)
+        {
+            peak[Pstream::myProcNo()] = std::atof(line.c_str() + 6)/1024;
+            break;
+        }
+    }
+    Pstream::gatherList(peak);
+    Pstream::scatterList(peak);
+    return peak;
 }
 
 

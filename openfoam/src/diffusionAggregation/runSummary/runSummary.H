@@ -59,6 +59,10 @@ public:
 
         //- Write as JSON to file (master only; atomic)
         bool writeJSON(const fileName& file) const;
+
+        //- Peak resident memory of each rank so far [MB] (VmHWM of
+        //  /proc/self/status; 0 where it cannot be read), on every rank
+        static List<scalar> peakMemoryPerRank();
 };
 
 

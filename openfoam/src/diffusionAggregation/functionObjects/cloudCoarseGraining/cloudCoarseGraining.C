@@ -188,6 +188,7 @@ bool Foam::functionObjects::cloudCoarseGraining::write()
     );
     aggregator_->write();
     summary.subDictOrAdd("timing").add("total", clock.elapsedTime());
+    summary.add("peakMemoryMB", runSummary::peakMemoryPerRank());
 
     const fileName summaryFile
     (
