@@ -83,13 +83,17 @@ def _fresh(path: Path) -> Path:
     return path
 
 
-def _measured_run(case: Path, nprocs: int = 1) -> tuple[dict[str, Any], float, float]:
-    """Run diffusionAggregate (decomposePar first for nprocs > 1); return the summary, the
-    peak resident memory of the largest process (bytes, from wait4) and the wall time."""
+def _measured_run(
+    case: Path, nprocs: int = 1, decompose: bool = True
+) -> tuple[dict[str, Any], float, float]:
+    """Run diffusionAggregate (decomposePar first for nprocs > 1, unless not decompose); return
+    the summary, the peak resident memory of the largest process (bytes, from wait4) and the
+    wall time."""
     env = {**os.environ, **diffagg.apply_foam_environment()}
-    if nprocs > 1:
+    if nprocs > 1 and decompose:
         diffagg.ensure_decompose_par_dict(case, nprocs)
         diffagg.run_application(case, "decomposePar", ["-force"])
+    if nprocs > 1:
         cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs),
                "diffusionAggregate", "-case", str(case), "-parallel"]  # fmt: skip
     else:

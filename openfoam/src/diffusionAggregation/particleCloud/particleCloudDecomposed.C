@@ -139,10 +139,11 @@ void Foam::particleCloud::readDecomposedX
         }
     }
 
+    // x and d first (to locate); U and f one at a time afterwards, each
+    // reduced to the owned particles at once: at most one full optional
+    // list is held beside the owned ones
     vectorField x;
     scalarField d;
-    vectorField U;
-    vectorField f;
     readFile(dir_/"x", true, x, &format_);
     readFile(dir_/"d", true, d);
     const label n = x.size();
@@ -167,16 +168,6 @@ void Foam::particleCloud::readDecomposedX
                 << dir_/"d" << exit(FatalError);
         }
     }
-    if (readU)
-    {
-        hasU_ = returnReduce(readFile(dir_/"U", false, U), orOp<bool>());
-        if (hasU_) checkSize("U", U.size());
-    }
-    if (readF)
-    {
-        hasF_ = returnReduce(readFile(dir_/"f", false, f), orOp<bool>());
-        if (hasF_) checkSize("f", f.size());
-    }
     nTotal_ = returnReduce(n, sumOp<label>());
     readTime_ = clock.timeIncrement();
 
@@ -187,12 +178,15 @@ void Foam::particleCloud::readDecomposedX
     }
 
     // Found here by the first nudge: owned here (see cellLocator)
-    const labelList here(locator.locateLocal(x));
     DynamicList<label> mine(n);
     DynamicList<label> away;
-    forAll(here, i)
     {
-        (here[i] >= 0 ? mine : away).append(i);
+        const labelList here(locator.locateLocal(x));
+        forAll(here, i)
+        {
+            (here[i] >= 0 ? mine : away).append(i);
+        }
+        cells_ = labelList(UIndirectList<label>(here, mine));
     }
 
     // The others: to every rank, located there with the full rule
@@ -213,16 +207,36 @@ void Foam::particleCloud::readDecomposedX
         }
     }
 
-    cells_ = join<label>(here, mine, awayCells, gained);
-    positions_ = join<vector>(x, mine, awayX, gained);
-    d_ = join<scalar>(d, mine, awayD, gained);
-    if (hasU_)
+    const label nMine = mine.size();
+    cells_.setSize(nMine + gained.size());
+    forAll(gained, i)
     {
-        U_ = join<vector>(U, mine, allGather(vectorField(U, away)), gained);
+        cells_[nMine + i] = awayCells[gained[i]];
     }
-    if (hasF_)
+    positions_ = join<vector>(x, mine, awayX, gained);
+    x.clear();
+    d_ = join<scalar>(d, mine, awayD, gained);
+    d.clear();
+
+    if (readU)
     {
-        f_ = join<vector>(f, mine, allGather(vectorField(f, away)), gained);
+        vectorField U;
+        hasU_ = returnReduce(readFile(dir_/"U", false, U), orOp<bool>());
+        if (hasU_)
+        {
+            checkSize("U", U.size());
+            U_ = join<vector>(U, mine, allGather(vectorField(U, away)), gained);
+        }
+    }
+    if (readF)
+    {
+        vectorField f;
+        hasF_ = returnReduce(readFile(dir_/"f", false, f), orOp<bool>());
+        if (hasF_)
+        {
+            checkSize("f", f.size());
+            f_ = join<vector>(f, mine, allGather(vectorField(f, away)), gained);
+        }
     }
     index_ = identity(cells_.size());
 
