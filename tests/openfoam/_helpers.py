@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import gzip
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -74,3 +76,33 @@ def conservation(case: Path, p: dict[str, np.ndarray], time: str = "0") -> dict[
 def rel_diff(a: np.ndarray, b: np.ndarray) -> float:
     """max |a - b| / max |b|."""
     return float(np.abs(a - b).max() / np.abs(b).max())
+
+
+TUTORIALS = Path("/usr/share/doc/openfoam-examples/examples/lagrangian")
+
+
+def tutorial_case(
+    source: Path,
+    case: Path,
+    end: str,
+    write: str,
+    binary: bool = False,
+    functions: str = "",
+) -> Path:
+    """A copy of an openfoam-examples lagrangian tutorial meshed, to run with time steps of
+    2e-5 s to ``end``, written every ``write`` (binary if asked), with a ``functions`` block."""
+    shutil.copytree(source, case)
+    for packed in (case / "constant").glob("*.gz"):
+        packed.with_suffix("").write_bytes(gzip.decompress(packed.read_bytes()))
+        packed.unlink()
+    control = case / "system" / "controlDict"
+    values = {"endTime": end, "deltaT": "2e-05", "writeInterval": write}
+    if binary:
+        values["writeFormat"] = "binary"
+    lines = []
+    for line in control.read_text().splitlines():
+        key = line.split(maxsplit=1)[0] if line.strip() else ""
+        lines.append(f"{key} {values[key]};" if key in values else line)
+    control.write_text("\n".join(lines) + "\n" + functions)
+    diffagg.run_application(case, "blockMesh")
+    return case

@@ -7,8 +7,6 @@ time (cloudFormat openfoam) with the same keys.
 
 from __future__ import annotations
 
-import gzip
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +14,8 @@ import pytest
 
 import diffagg
 
-TUTORIALS = Path("/usr/share/doc/openfoam-examples/examples/lagrangian")
+from ._helpers import TUTORIALS, tutorial_case
+
 TUTORIAL = {
     "DPMFoam": TUTORIALS / "DPMFoam" / "Goldschmidt",
     "MPPICFoam": TUTORIALS / "MPPICFoam" / "column",
@@ -40,27 +39,16 @@ pytestmark = pytest.mark.skipif(
 def _run(solver: str, case: Path, nprocs: int, function_object: bool) -> Path:
     """The tutorial for two steps of 2e-5 s, both written, with or without the function; in
     binary, so that the utility reads the cloud the function object saw to the last bit."""
-    shutil.copytree(TUTORIAL[solver], case)
-    for packed in (case / "constant").glob("*.gz"):
-        packed.with_suffix("").write_bytes(gzip.decompress(packed.read_bytes()))
-        packed.unlink()
-    control = case / "system" / "controlDict"
-    lines = []
-    for line in control.read_text().splitlines():
-        key = line.split(maxsplit=1)[0] if line.strip() else ""
-        if key in ("endTime", "deltaT", "writeInterval"):
-            line = f"{key} {TIMES[-1] if key == 'endTime' else TIMES[0]};"
-        elif key == "writeFormat":
-            line = "writeFormat binary;"
-        lines.append(line)
+    functions = ""
     if function_object:
         body = diffagg.format_entries(
             {"type": "coarseGraining", "libs": '("libdiffusionAggregation.so")', **KEYS},
             "        ",
         )
-        lines += ["functions", "{", "    coarseGraining1", "    {", body, "    }", "}"]
-    control.write_text("\n".join(lines) + "\n")
-    diffagg.run_application(case, "blockMesh")
+        functions = f"functions\n{{\n    coarseGraining1\n    {{\n{body}\n    }}\n}}\n"
+    tutorial_case(
+        TUTORIAL[solver], case, end=TIMES[-1], write=TIMES[0], binary=True, functions=functions
+    )
     if nprocs > 1:
         diffagg.write_decompose_par_dict(case, nprocs, divisions=(1, 1, nprocs))
         diffagg.run_application(case, "decomposePar")

@@ -10,7 +10,6 @@ and through ``diffagg import`` (file ``cell``).
 
 from __future__ import annotations
 
-import gzip
 import shutil
 from pathlib import Path
 
@@ -19,7 +18,8 @@ import pytest
 
 import diffagg
 
-TUTORIALS = Path("/usr/share/doc/openfoam-examples/examples/lagrangian")
+from ._helpers import TUTORIALS, tutorial_case
+
 DPM = TUTORIALS / "DPMFoam" / "Goldschmidt"
 MPPIC = TUTORIALS / "MPPICFoam" / "column"
 TIME = "4e-05"
@@ -30,21 +30,7 @@ pytestmark = pytest.mark.skipif(not DPM.is_dir(), reason="openfoam-examples is n
 
 def _tutorial(source: Path, case: Path, solver: str) -> Path:
     """The tutorial run for two steps of 2e-5 s, written at the second."""
-    shutil.copytree(source, case)
-    for packed in (case / "constant").glob("*.gz"):
-        packed.with_suffix("").write_bytes(gzip.decompress(packed.read_bytes()))
-        packed.unlink()
-    control = case / "system" / "controlDict"
-    lines = []
-    for line in control.read_text().splitlines():
-        key = line.split(maxsplit=1)[0] if line.strip() else ""
-        if key in ("endTime", "deltaT"):
-            line = f"{key} {TIME if key == 'endTime' else '2e-05'};"
-        elif key == "writeInterval":
-            line = f"writeInterval {TIME};"
-        lines.append(line)
-    control.write_text("\n".join(lines) + "\n")
-    diffagg.run_application(case, "blockMesh")
+    tutorial_case(source, case, end=TIME, write=TIME)
     diffagg.run_application(case, solver)
     return case
 

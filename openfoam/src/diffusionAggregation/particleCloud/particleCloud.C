@@ -135,21 +135,7 @@ bool Foam::particleCloud::readFile
         }
     }
 
-    if
-    (
-        is.format() == IOstream::BINARY
-     && (
-            io.scalarByteSize() != sizeof(scalar)
-         || io.labelByteSize() != sizeof(label)
-        )
-    )
-    {
-        FatalIOErrorInFunction(is)
-            << "Binary cloud file " << file << " was written with label="
-            << 8*io.labelByteSize() << " scalar=" << 8*io.scalarByteSize()
-            << " bits; this build uses label=" << 8*sizeof(label)
-            << " scalar=" << 8*sizeof(scalar) << exit(FatalIOError);
-    }
+    checkBinarySizes(io, is, file);
 
     if (format)
     {
@@ -320,6 +306,66 @@ Foam::particleCloud::particleCloud
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
+void Foam::particleCloud::checkLength
+(
+    const word& fieldName,
+    const label size,
+    const label n
+) const
+{
+    if (size != n)
+    {
+        FatalErrorInFunction
+            << "List lengths disagree in cloud " << dir_ << ": x has "
+            << n << " entries, " << fieldName << " has " << size
+            << exit(FatalError);
+    }
+}
+
+
+void Foam::particleCloud::checkPositive
+(
+    const word& fieldName,
+    const scalarField& values
+) const
+{
+    forAll(values, i)
+    {
+        if (!(values[i] > 0))
+        {
+            FatalErrorInFunction
+                << fieldName << "[" << i << "] = " << values[i] << " <= 0 in "
+                << dir_/fieldName << exit(FatalError);
+        }
+    }
+}
+
+
+void Foam::particleCloud::checkBinarySizes
+(
+    const IOobject& io,
+    const Istream& is,
+    const fileName& file
+)
+{
+    if
+    (
+        is.format() == IOstream::BINARY
+     && (
+            io.scalarByteSize() != sizeof(scalar)
+         || io.labelByteSize() != sizeof(label)
+        )
+    )
+    {
+        FatalIOErrorInFunction(is)
+            << "Binary cloud file " << file << " was written with label="
+            << 8*io.labelByteSize() << " scalar=" << 8*io.scalarByteSize()
+            << " bits; this build uses label=" << 8*sizeof(label)
+            << " scalar=" << 8*sizeof(scalar) << exit(FatalIOError);
+    }
+}
+
+
 void Foam::particleCloud::dropOutsideParticles
 (
     const UList<point>& x,
@@ -404,27 +450,8 @@ void Foam::particleCloud::readX
 
     nTotal_ = x.size();
 
-    const auto checkSize = [&](const word& nm, const label n)
-    {
-        if (n != nTotal_)
-        {
-            FatalErrorInFunction
-                << "List lengths disagree in cloud " << dir_ << ": x has "
-                << nTotal_ << " entries, " << nm << " has " << n
-                << exit(FatalError);
-        }
-    };
-    checkSize("d", d.size());
-
-    forAll(d, i)
-    {
-        if (!(d[i] > 0))
-        {
-            FatalErrorInFunction
-                << "Diameter d[" << i << "] = " << d[i] << " <= 0 in "
-                << dir_/"d" << exit(FatalError);
-        }
-    }
+    checkLength("d", d.size(), nTotal_);
+    checkPositive("d", d);
 
     readTime_ = clock.timeIncrement();
 
@@ -473,7 +500,7 @@ void Foam::particleCloud::readX
         hasU_ = readField(word("U"), false, U);
         if (hasU_)
         {
-            checkSize("U", U.size());
+            checkLength("U", U.size(), nTotal_);
             U_ = subset(U, index_);
         }
     }
@@ -483,7 +510,7 @@ void Foam::particleCloud::readX
         hasF_ = readField(word("f"), false, f);
         if (hasF_)
         {
-            checkSize("f", f.size());
+            checkLength("f", f.size(), nTotal_);
             f_ = subset(f, index_);
         }
     }

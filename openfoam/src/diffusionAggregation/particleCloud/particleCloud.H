@@ -150,6 +150,14 @@ class particleCloud
             IOstream::streamFormat* format = nullptr
         ) const;
 
+        //- Fatal error unless a list of the cloud has n entries, like x
+        void checkLength(const word& fieldName, const label size, const label n)
+        const;
+
+        //- Fatal error unless every value of a list of the cloud is > 0
+        void checkPositive(const word& fieldName, const scalarField& values)
+        const;
+
         //- Read an x cloud: locate its particles (or take its cell file)
         void readX
         (
@@ -200,6 +208,15 @@ class particleCloud
 public:
 
     // Static Member Functions
+
+        //- Fatal error unless a binary file's label and scalar sizes are
+        //  this build's
+        static void checkBinarySizes
+        (
+            const IOobject& io,
+            const Istream& is,
+            const fileName& file
+        );
 
         //- The global folder of a cloud at the current time
         static fileName cloudDir(const Time& runTime, const word& cloudName);

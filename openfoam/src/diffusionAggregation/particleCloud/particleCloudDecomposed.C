@@ -148,26 +148,8 @@ void Foam::particleCloud::readDecomposedX
     readFile(dir_/"d", true, d);
     const label n = x.size();
 
-    const auto checkSize = [&](const word& nm, const label size)
-    {
-        if (size != n)
-        {
-            FatalErrorInFunction
-                << "List lengths disagree in cloud " << dir_ << ": x has "
-                << n << " entries, " << nm << " has " << size
-                << exit(FatalError);
-        }
-    };
-    checkSize("d", d.size());
-    forAll(d, i)
-    {
-        if (!(d[i] > 0))
-        {
-            FatalErrorInFunction
-                << "Diameter d[" << i << "] = " << d[i] << " <= 0 in "
-                << dir_/"d" << exit(FatalError);
-        }
-    }
+    checkLength("d", d.size(), n);
+    checkPositive("d", d);
     nTotal_ = returnReduce(n, sumOp<label>());
     readTime_ = clock.timeIncrement();
 
@@ -224,7 +206,7 @@ void Foam::particleCloud::readDecomposedX
         hasU_ = returnReduce(readFile(dir_/"U", false, U), orOp<bool>());
         if (hasU_)
         {
-            checkSize("U", U.size());
+            checkLength("U", U.size(), n);
             U_ = join<vector>(U, mine, allGather(vectorField(U, away)), gained);
         }
     }
@@ -234,7 +216,7 @@ void Foam::particleCloud::readDecomposedX
         hasF_ = returnReduce(readFile(dir_/"f", false, f), orOp<bool>());
         if (hasF_)
         {
-            checkSize("f", f.size());
+            checkLength("f", f.size(), n);
             f_ = join<vector>(f, mine, allGather(vectorField(f, away)), gained);
         }
     }

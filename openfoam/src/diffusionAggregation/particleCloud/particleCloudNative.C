@@ -46,28 +46,13 @@ static void readPositionsFile
         IOobject::NO_WRITE,
         false
     );
-    const bool binary = is.format() == IOstream::BINARY;
     if (!io.readHeader(is))
     {
         FatalIOErrorInFunction(is)
             << "Cannot read the FoamFile header of " << file
             << exit(FatalIOError);
     }
-    if
-    (
-        binary
-     && (
-            io.labelByteSize() != sizeof(label)
-         || io.scalarByteSize() != sizeof(scalar)
-        )
-    )
-    {
-        FatalIOErrorInFunction(is)
-            << "Binary cloud file " << file << " was written with label="
-            << 8*io.labelByteSize() << " scalar=" << 8*io.scalarByteSize()
-            << " bits; this build uses label=" << 8*sizeof(label)
-            << " scalar=" << 8*sizeof(scalar) << exit(FatalIOError);
-    }
+    particleCloud::checkBinarySizes(io, is, file);
 
     const label n = readLabel(is);
     points.setSize(n);
@@ -214,36 +199,13 @@ void Foam::particleCloud::readNative(const bool readU)
         }
     }
 
-    const auto checkSize = [&](const word& nm, const label size)
-    {
-        if (size != n)
-        {
-            FatalErrorInFunction
-                << "List lengths disagree in cloud " << dir_ << ": it has "
-                << n << " parcels, " << nm << " has " << size << " entries"
-                << exit(FatalError);
-        }
-    };
-    const auto checkPositive = [&](const word& nm, const scalarField& s)
-    {
-        forAll(s, i)
-        {
-            if (!(s[i] > 0))
-            {
-                FatalErrorInFunction
-                    << nm << "[" << i << "] = " << s[i] << " <= 0 in "
-                    << dir_/nm << exit(FatalError);
-            }
-        }
-    };
-
     readFile(dir_/"d", true, d_, &format_);
-    checkSize("d", d_.size());
+    checkLength("d", d_.size(), n);
     checkPositive("d", d_);
 
     if (readFile(dir_/"nParticle", false, nParticle_))
     {
-        checkSize("nParticle", nParticle_.size());
+        checkLength("nParticle", nParticle_.size(), n);
         checkPositive("nParticle", nParticle_);
     }
 
@@ -252,7 +214,7 @@ void Foam::particleCloud::readNative(const bool readU)
         hasU_ = returnReduce(readFile(dir_/"U", false, U_), orOp<bool>());
         if (hasU_)
         {
-            checkSize("U", U_.size());
+            checkLength("U", U_.size(), n);
         }
     }
 
