@@ -98,6 +98,9 @@ def test_particle_on_processor_face(tmp_path: Path, written_to: str) -> None:
     summary = diffagg.run_aggregate(case, nprocs=2, decompose=False)
     assert summary["particles"]["total"] == summary["particles"]["located"] == n
     assert summary["particles"]["dropped"] == 0
+    # written to rank 0, owned by rank 1 (the nudge goes to +x): every particle handed on
+    handed = summary["particles"]["handedOn"]
+    assert handed == n if written_to == "rank0" else handed < n
     volume = summary["fields"][ALPHA]
     assert abs(volume["integral"] - volume["particleSum"]) <= 1e-12 * volume["particleSum"]
     assert abs(volume["particleSum"] - np.pi / 6 * (4e-4) ** 3 * n) <= 1e-12 * volume["particleSum"]

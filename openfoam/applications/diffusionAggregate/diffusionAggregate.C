@@ -160,7 +160,12 @@ int main(int argc, char *argv[])
         particles.add("droppedVolume", cloud.droppedVolume());
         particles.add("search", cloud.search());
         particles.add("format", cloud.cloudFormat());
+        particles.add("decomposed", cloud.decomposed());
+        particles.add("handedOn", cloud.nHandedOn());
         summary.add("particles", particles);
+
+        // Peak so far: the reading and locating (the whole run's is below)
+        summary.add("peakMemoryReadMB", runSummary::peakMemoryPerRank());
 
         dictionary& timing = summary.subDictOrAdd("timing");
         timing.add("readLocate", clock.timeIncrement());

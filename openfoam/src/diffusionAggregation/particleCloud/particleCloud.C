@@ -285,7 +285,8 @@ Foam::particleCloud::particleCloud
     locateTime_(0),
     search_("octree"),
     cloudFormat_(findFormat(mesh.time(), cloudName, cloudFormat)),
-    decomposed_(false)
+    decomposed_(false),
+    nHandedOn_(0)
 {
     if (cloudFormat_ == "openfoam")
     {

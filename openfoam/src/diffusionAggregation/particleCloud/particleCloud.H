@@ -127,6 +127,10 @@ class particleCloud
         //- Each rank read its own part of the cloud
         bool decomposed_;
 
+        //- Decomposed x cloud: particles (all ranks) that the rank they
+        //  were written to did not find, sent to every rank to locate
+        label nHandedOn_;
+
 
     // Private Member Functions
 
@@ -289,6 +293,9 @@ public:
 
         //- True if each rank read only its own part of the cloud
         bool decomposed() const { return decomposed_; }
+
+        //- Decomposed x cloud: particles located on every rank (all ranks)
+        label nHandedOn() const { return nHandedOn_; }
         const fileName& dir() const { return dir_; }
 
         //- Particles in the files (all ranks)

@@ -176,6 +176,7 @@ void Foam::particleCloud::readDecomposedX
     const scalarField awayD(allGather(scalarField(d, away)));
     boolList located;
     const labelList awayCells(locator.locate(awayX, located));
+    nHandedOn_ = awayX.size();
     locateTime_ = clock.timeIncrement();
 
     dropOutsideParticles(awayX, awayD, located, dropOutside);
