@@ -271,7 +271,8 @@ def test_empty_cloud_gives_zero_fields(tmp_path: Path, record, nprocs: int) -> N
                alpha_min=values[ALPHA].min(), alpha_max=values[ALPHA].max(),
                maxAbs=worst)  # fmt: skip
         assert s["particles"] == {"total": 0, "located": 0, "dropped": 0, "droppedVolume": 0,
-                                  "search": "lattice"}  # fmt: skip
+                                  "search": "lattice", "format": "x", "decomposed": 0,
+                                  "handedOn": 0}  # fmt: skip
         for f, v in values.items():
             assert len(v) == box.n_cells, f
             assert np.isfinite(v).all() and not v.any(), f"{name}: {f} not all zero"

@@ -95,6 +95,21 @@ def test_dpmfoam_cloud_native_pcm_equals_solver_theta(
     assert _check_theta(case, "kinematicCloud") == 5400
 
 
+def test_dpmfoam_cloud_in_older_positions_format(dpmfoam: Path, tmp_path: Path) -> None:
+    """The pre-v1706 layout: only ``positions`` (binary, "(x y z) celli"), read by OpenFOAM's
+    Cloud from the host cell it names."""
+    case = _copy(dpmfoam, tmp_path / "case")
+    (case / TIME / "lagrangian" / "kinematicCloud" / "coordinates").unlink()
+    props = case / TIME / "uniform" / "lagrangian" / "kinematicCloud" / "cloudProperties"
+    text = props.read_text()
+    assert "geometry        coordinates;" in text
+    props.write_text(text.replace("geometry        coordinates;", "geometry        positions;"))
+    _pcm_dict(case, "kinematicCloud", "openfoam")
+    summary = diffagg.run_aggregate(case, time=TIME)
+    assert summary["particles"]["located"] == 24750
+    assert _check_theta(case, "kinematicCloud") == 5400
+
+
 @pytest.mark.parametrize("nprocs", NPROCS)
 def test_dpmfoam_cloud_imported_pcm_equals_solver_theta(
     dpmfoam: Path, tmp_path: Path, nprocs: int
