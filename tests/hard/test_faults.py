@@ -177,7 +177,7 @@ def test_full_disk_leaves_previous_results_intact(tmp_path, free) -> None:
 @pytest.mark.parametrize("nprocs", [1, 2])
 def test_second_run_is_idempotent(tmp_path: Path, nprocs: int) -> None:
     """Running twice on the same time gives byte-identical fields (undecomposed and, in
-    parallel, per processor) and the same summary apart from timings."""
+    parallel, per processor) and the same summary apart from timings and peak memory."""
     case = Box((8, 8, 8), (0.008,) * 3).mesh(tmp_path / "case")
     diffagg.write_cloud(case, **random_particles(100, 0.0, 0.008, 1e-3, seed=3))
     aggregate_dict(case)
@@ -187,8 +187,9 @@ def test_second_run_is_idempotent(tmp_path: Path, nprocs: int) -> None:
     second = {k: v for k, v in _digest(case).items() if k.endswith(".particles")}
     assert len(first) >= 3 * (1 + (nprocs if nprocs > 1 else 0))
     assert first == second
-    s1.pop("timing")
-    s2.pop("timing")
+    for measured in ("timing", "peakMemoryMB", "peakMemoryReadMB"):  # vary from run to run
+        s1.pop(measured)
+        s2.pop(measured)
     assert s1 == s2
     _no_leftovers(case)
 

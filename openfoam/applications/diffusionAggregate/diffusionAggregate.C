@@ -30,7 +30,8 @@ Description
 
     Serial or parallel (decomposePar, then -parallel): every rank reads an x
     cloud from the undecomposed case and keeps the particles it owns; an
-    OpenFOAM cloud is read per processor (decomposePar splits it).
+    OpenFOAM cloud (split by decomposePar) and a decomposed x cloud (diffagg
+    import --np N) are read per processor.
 
 Usage
     \b diffusionAggregate [OPTION]

@@ -34,6 +34,11 @@ Description
     OpenFOAM cloud on the same mesh) the host cells are taken as they are:
     its header's nCells and pointsSHA1 (SHA-1 of the points of
     constant/polyMesh/points as little-endian doubles) must match the mesh.
+    A decomposed x cloud (diffagg's write_cloud(..., nprocs=N): parts in
+    processor<r>/<time>/lagrangian/<cloud>/, nProcs in the header of x) is
+    read part by part: each rank keeps the particles it finds in its own
+    cells and sends the rest to every rank, where the full ownership rule
+    gives each to one rank.
 
     openfoam: a cloud written by an OpenFOAM solver (DPMFoam, MPPICFoam ...),
     read with OpenFOAM's Cloud<passiveParticle>: barycentric \c coordinates
