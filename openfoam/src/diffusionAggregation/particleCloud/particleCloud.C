@@ -77,8 +77,6 @@ bool Foam::particleCloud::readFile
     IOstream::streamFormat* format
 ) const
 {
-    const word fieldName(file.name());
-
     if (!isFile(file))
     {
         if (mandatory)
@@ -93,23 +91,7 @@ bool Foam::particleCloud::readFile
     }
 
     IFstream is(file);
-
-    IOobject io
-    (
-        fieldName,
-        mesh_.time().timeName(),
-        mesh_,
-        IOobject::MUST_READ,
-        IOobject::NO_WRITE,
-        false
-    );
-
-    if (!io.readHeader(is))
-    {
-        FatalIOErrorInFunction(is)
-            << "Cannot read the FoamFile header of " << file
-            << exit(FatalIOError);
-    }
+    const IOobject io(readHeader(mesh_, is, file));
 
     if (io.headerClassName() != IOField<Type>::typeName)
     {
@@ -339,6 +321,32 @@ void Foam::particleCloud::checkPositive
                 << dir_/fieldName << exit(FatalError);
         }
     }
+}
+
+
+Foam::IOobject Foam::particleCloud::readHeader
+(
+    const objectRegistry& db,
+    Istream& is,
+    const fileName& file
+)
+{
+    IOobject io
+    (
+        file.name(),
+        db.time().timeName(),
+        db,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE,
+        false
+    );
+    if (!io.readHeader(is))
+    {
+        FatalIOErrorInFunction(is)
+            << "Cannot read the FoamFile header of " << file
+            << exit(FatalIOError);
+    }
+    return io;
 }
 
 

@@ -218,6 +218,14 @@ public:
 
     // Static Member Functions
 
+        //- The FoamFile header of a cloud file (fatal error if unreadable)
+        static IOobject readHeader
+        (
+            const objectRegistry& db,
+            Istream& is,
+            const fileName& file
+        );
+
         //- Fatal error unless a binary file's label and scalar sizes are
         //  this build's
         static void checkBinarySizes

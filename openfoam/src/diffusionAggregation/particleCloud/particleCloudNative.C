@@ -37,21 +37,7 @@ static void readPositionsFile
 )
 {
     IFstream is(file);
-    IOobject io
-    (
-        file.name(),
-        db.time().timeName(),
-        db,
-        IOobject::MUST_READ,
-        IOobject::NO_WRITE,
-        false
-    );
-    if (!io.readHeader(is))
-    {
-        FatalIOErrorInFunction(is)
-            << "Cannot read the FoamFile header of " << file
-            << exit(FatalIOError);
-    }
+    const IOobject io(particleCloud::readHeader(db, is, file));
     particleCloud::checkBinarySizes(io, is, file);
 
     const label n = readLabel(is);
