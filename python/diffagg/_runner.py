@@ -208,14 +208,16 @@ def run_aggregate(
     nprocs: int = 1,
     time: str | None = None,
     decomposition: str = "simple",
+    decompose: bool = True,
 ) -> dict[str, Any]:
     """Run ``diffusionAggregate`` on a case and return its JSON summary.
 
     Serial: ``diffusionAggregate -case <case> [-time t]``. Parallel: make
     ``system/decomposeParDict`` ask for ``nprocs`` subdomains (written with ``decomposition`` if
     absent), ``decomposePar -force``, ``mpirun -np nprocs diffusionAggregate -parallel``, then
-    ``reconstructPar -fields '(<outputs>)' -noLagrangian`` for the times written. The cloud stays
-    in the undecomposed case; every rank reads it from there.
+    ``reconstructPar -fields '(<outputs>)' -noLagrangian`` for the times written. An x cloud in
+    the undecomposed case is read whole by every rank; decomposePar splits a native OpenFOAM
+    cloud with the case; a decomposed x cloud needs ``decompose=False``.
 
     Parameters
     ----------
@@ -227,6 +229,9 @@ def run_aggregate(
         Time to process (``-time``); default: the utility's default.
     decomposition
         Method for a new ``decomposeParDict``: ``simple``, ``hierarchical`` or ``manual``.
+    decompose
+        Run ``decomposePar -force`` first (default). ``False`` keeps the case's processor
+        folders as they are: a decomposed cloud (``write_cloud(..., nprocs=N)``) lives there.
 
     Returns
     -------
@@ -240,8 +245,9 @@ def run_aggregate(
     if nprocs <= 1:
         run_application(case, UTILITY, time_args)
         return read_summary(case, time)
-    ensure_decompose_par_dict(case, nprocs, decomposition)
-    run_application(case, "decomposePar", ["-force", *time_args])
+    if decompose:
+        ensure_decompose_par_dict(case, nprocs, decomposition)
+        run_application(case, "decomposePar", ["-force", *time_args])
     run_application(case, UTILITY, time_args, nprocs=nprocs)
     fields = output_fields(case)
     written = [

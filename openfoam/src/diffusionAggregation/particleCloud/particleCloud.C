@@ -24,6 +24,11 @@ License
 namespace Foam
 {
 
+static inline bool finiteValue(const label)
+{
+    return true;
+}
+
 static inline bool finiteValue(const scalar s)
 {
     return std::isfinite(s);
@@ -59,8 +64,19 @@ bool Foam::particleCloud::readField
     IOstream::streamFormat* format
 ) const
 {
-    const fileName file(dir_/fieldName);
+    return readFile(dir_/fieldName, mandatory, values, format);
+}
 
+
+template<class Type>
+bool Foam::particleCloud::readFile
+(
+    const fileName& file,
+    const bool mandatory,
+    Field<Type>& values,
+    IOstream::streamFormat* format
+) const
+{
     if (!isFile(file))
     {
         if (mandatory)
@@ -75,23 +91,7 @@ bool Foam::particleCloud::readField
     }
 
     IFstream is(file);
-
-    IOobject io
-    (
-        fieldName,
-        mesh_.time().timeName(),
-        mesh_,
-        IOobject::MUST_READ,
-        IOobject::NO_WRITE,
-        false
-    );
-
-    if (!io.readHeader(is))
-    {
-        FatalIOErrorInFunction(is)
-            << "Cannot read the FoamFile header of " << file
-            << exit(FatalIOError);
-    }
+    const IOobject io(readHeader(mesh_, is, file));
 
     if (io.headerClassName() != IOField<Type>::typeName)
     {
@@ -117,21 +117,7 @@ bool Foam::particleCloud::readField
         }
     }
 
-    if
-    (
-        is.format() == IOstream::BINARY
-     && (
-            io.scalarByteSize() != sizeof(scalar)
-         || io.labelByteSize() != sizeof(label)
-        )
-    )
-    {
-        FatalIOErrorInFunction(is)
-            << "Binary cloud file " << file << " was written with label="
-            << 8*io.labelByteSize() << " scalar=" << 8*io.scalarByteSize()
-            << " bits; this build uses label=" << 8*sizeof(label)
-            << " scalar=" << 8*sizeof(scalar) << exit(FatalIOError);
-    }
+    checkBinarySizes(io, is, file);
 
     if (format)
     {
@@ -182,9 +168,76 @@ Foam::fileName Foam::particleCloud::cloudDir
 }
 
 
-bool Foam::particleCloud::found(const Time& runTime, const word& cloudName)
+Foam::fileName Foam::particleCloud::localDir
+(
+    const Time& runTime,
+    const word& cloudName
+)
 {
-    return isFile(cloudDir(runTime, cloudName)/"x");
+    return runTime.timePath()/"lagrangian"/cloudName;
+}
+
+
+bool Foam::particleCloud::nativeIn(const fileName& dir)
+{
+    return isFile(dir/"coordinates") || isFile(dir/"positions");
+}
+
+
+Foam::label Foam::particleCloud::xParts(const fileName& dir)
+{
+    if (!isFile(dir/"x"))
+    {
+        return -1;
+    }
+    IFstream hs(dir/"x");
+    const token first(hs);
+    const dictionary header(hs);
+    return header.getOrDefault<label>("nProcs", -1);
+}
+
+
+Foam::word Foam::particleCloud::findFormat
+(
+    const Time& runTime,
+    const word& cloudName,
+    const word& requested
+)
+{
+    const bool x = returnReduce
+    (
+        isFile(cloudDir(runTime, cloudName)/"x")
+     || xParts(localDir(runTime, cloudName)) >= 0,
+        orOp<bool>()
+    );
+    const bool native = returnReduce
+    (
+        nativeIn(localDir(runTime, cloudName))
+     || nativeIn(cloudDir(runTime, cloudName)),
+        orOp<bool>()
+    );
+
+    if (requested == "x")
+    {
+        return x ? word("x") : word::null;
+    }
+    if (requested == "openfoam")
+    {
+        return native ? word("openfoam") : word::null;
+    }
+    // auto: an x cloud (diffagg's own, imported on purpose) first
+    return x ? word("x") : native ? word("openfoam") : word::null;
+}
+
+
+bool Foam::particleCloud::found
+(
+    const Time& runTime,
+    const word& cloudName,
+    const word& requested
+)
+{
+    return !findFormat(runTime, cloudName, requested).empty();
 }
 
 
@@ -197,7 +250,8 @@ Foam::particleCloud::particleCloud
     const bool readU,
     const bool readF,
     const bool dropOutside,
-    const bool latticeSearch
+    const bool latticeSearch,
+    const word& cloudFormat
 )
 :
     mesh_(mesh),
@@ -211,58 +265,124 @@ Foam::particleCloud::particleCloud
     format_(IOstream::BINARY),
     readTime_(0),
     locateTime_(0),
-    search_("octree")
+    search_("octree"),
+    cloudFormat_(findFormat(mesh.time(), cloudName, cloudFormat)),
+    decomposed_(false),
+    nHandedOn_(0)
 {
-    clockTime clock;
-
-    // Every rank reads the whole cloud from the undecomposed case: x and d
-    // first (to locate), then U and f one at a time, each reduced to the
-    // owned particles at once, so at most one full optional list is held
-    vectorField x;
-    scalarField d;
-
-    readField(word("x"), true, x, &format_);
-    readField(word("d"), true, d);
-
-    nTotal_ = x.size();
-
-    const auto checkSize = [&](const word& nm, const label n)
+    if (cloudFormat_ == "openfoam")
     {
-        if (n != nTotal_)
+        readNative(readU);
+    }
+    else if (cloudFormat_ == "x")
+    {
+        readX(readU, readF, dropOutside, latticeSearch);
+    }
+    else
+    {
+        FatalErrorInFunction
+            << "No cloud " << cloudName << " (" << cloudFormat
+            << " format) in " << dir_ << exit(FatalError);
+    }
+}
+
+
+// * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+void Foam::particleCloud::checkLength
+(
+    const word& fieldName,
+    const label size,
+    const label n
+) const
+{
+    if (size != n)
+    {
+        FatalErrorInFunction
+            << "List lengths disagree in cloud " << dir_ << ": x has "
+            << n << " entries, " << fieldName << " has " << size
+            << exit(FatalError);
+    }
+}
+
+
+void Foam::particleCloud::checkPositive
+(
+    const word& fieldName,
+    const scalarField& values
+) const
+{
+    forAll(values, i)
+    {
+        if (!(values[i] > 0))
         {
             FatalErrorInFunction
-                << "List lengths disagree in cloud " << dir_ << ": x has "
-                << nTotal_ << " entries, " << nm << " has " << n
-                << exit(FatalError);
-        }
-    };
-    checkSize("d", d.size());
-
-    forAll(d, i)
-    {
-        if (!(d[i] > 0))
-        {
-            FatalErrorInFunction
-                << "Diameter d[" << i << "] = " << d[i] << " <= 0 in "
-                << dir_/"d" << exit(FatalError);
+                << fieldName << "[" << i << "] = " << values[i] << " <= 0 in "
+                << dir_/fieldName << exit(FatalError);
         }
     }
+}
 
-    readTime_ = clock.timeIncrement();
 
-    // Locate: every particle is owned by exactly one cell on one rank
-    boolList located;
-    labelList allCells;
+Foam::IOobject Foam::particleCloud::readHeader
+(
+    const objectRegistry& db,
+    Istream& is,
+    const fileName& file
+)
+{
+    IOobject io
+    (
+        file.name(),
+        db.time().timeName(),
+        db,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE,
+        false
+    );
+    if (!io.readHeader(is))
     {
-        const cellLocator locator(mesh, latticeSearch);
-        allCells = locator.locate(x, located);
-        if (returnReduce(locator.lattice(), andOp<bool>()))
-        {
-            search_ = "lattice";
-        }
+        FatalIOErrorInFunction(is)
+            << "Cannot read the FoamFile header of " << file
+            << exit(FatalIOError);
     }
-    locateTime_ = clock.timeIncrement();
+    return io;
+}
 
+
+void Foam::particleCloud::checkBinarySizes
+(
+    const IOobject& io,
+    const Istream& is,
+    const fileName& file
+)
+{
+    if
+    (
+        is.format() == IOstream::BINARY
+     && (
+            io.scalarByteSize() != sizeof(scalar)
+         || io.labelByteSize() != sizeof(label)
+        )
+    )
+    {
+        FatalIOErrorInFunction(is)
+            << "Binary cloud file " << file << " was written with label="
+            << 8*io.labelByteSize() << " scalar=" << 8*io.scalarByteSize()
+            << " bits; this build uses label=" << 8*sizeof(label)
+            << " scalar=" << 8*sizeof(scalar) << exit(FatalIOError);
+    }
+}
+
+
+void Foam::particleCloud::dropOutsideParticles
+(
+    const UList<point>& x,
+    const scalarField& d,
+    const boolList& located,
+    const bool dropOutside
+)
+{
     DynamicList<label> outside;
     forAll(located, i)
     {
@@ -303,6 +423,69 @@ Foam::particleCloud::particleCloud
             << " particles outside the mesh (volume " << droppedVolume_
             << ") from " << dir_ << endl;
     }
+}
+
+
+void Foam::particleCloud::readX
+(
+    const bool readU,
+    const bool readF,
+    const bool dropOutside,
+    const bool latticeSearch
+)
+{
+    // A decomposed x cloud: parts with diffagg's nProcs header entry (an x
+    // that decomposePar split along with an OpenFOAM cloud is not one)
+    if
+    (
+        Pstream::parRun()
+     && returnReduce(xParts(localDir(mesh_.time(), name_)) >= 0, orOp<bool>())
+    )
+    {
+        readDecomposedX(readU, readF, dropOutside, latticeSearch);
+        return;
+    }
+
+    clockTime clock;
+
+    // Every rank reads the whole cloud from the undecomposed case: x and d
+    // first (to locate), then U and f one at a time, each reduced to the
+    // owned particles at once, so at most one full optional list is held
+    vectorField x;
+    scalarField d;
+
+    readField(word("x"), true, x, &format_);
+    readField(word("d"), true, d);
+
+    nTotal_ = x.size();
+
+    checkLength("d", d.size(), nTotal_);
+    checkPositive("d", d);
+
+    readTime_ = clock.timeIncrement();
+
+    // Locate: every particle is owned by exactly one cell on one rank;
+    // the host cells of an imported OpenFOAM cloud are taken as they are
+    boolList located;
+    labelList allCells;
+    if (isFile(dir_/"cell"))
+    {
+        allCells = hostCells();
+        located.setSize(nTotal_, true);
+        search_ = "cloud";
+    }
+    else
+    {
+        const cellLocator locator(mesh_, latticeSearch);
+        allCells = locator.locate(x, located);
+        if (returnReduce(locator.lattice(), andOp<bool>()))
+        {
+            search_ = "lattice";
+        }
+    }
+    locateTime_ = clock.timeIncrement();
+
+    dropOutsideParticles(x, d, located, dropOutside);
 
     DynamicList<label> mine(nTotal_/max(Pstream::nProcs(), 1) + 1);
     forAll(allCells, i)
@@ -326,7 +509,7 @@ Foam::particleCloud::particleCloud
         hasU_ = readField(word("U"), false, U);
         if (hasU_)
         {
-            checkSize("U", U.size());
+            checkLength("U", U.size(), nTotal_);
             U_ = subset(U, index_);
         }
     }
@@ -336,7 +519,7 @@ Foam::particleCloud::particleCloud
         hasF_ = readField(word("f"), false, f);
         if (hasF_)
         {
-            checkSize("f", f.size());
+            checkLength("f", f.size(), nTotal_);
             f_ = subset(f, index_);
         }
     }
@@ -344,11 +527,33 @@ Foam::particleCloud::particleCloud
 }
 
 
+// * * * * * * * * * * * * * Explicit Instantiation  * * * * * * * * * * * //
+
+// readFile is used by the other source files of the class
+template bool Foam::particleCloud::readFile<Foam::label>
+(
+    const fileName&, const bool, Field<label>&, IOstream::streamFormat*
+) const;
+template bool Foam::particleCloud::readFile<Foam::scalar>
+(
+    const fileName&, const bool, Field<scalar>&, IOstream::streamFormat*
+) const;
+template bool Foam::particleCloud::readFile<Foam::vector>
+(
+    const fileName&, const bool, Field<vector>&, IOstream::streamFormat*
+) const;
+
+
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
 Foam::tmp<Foam::scalarField> Foam::particleCloud::volumes() const
 {
-    return (constant::mathematical::pi/6)*pow3(d_);
+    tmp<scalarField> tV((constant::mathematical::pi/6)*pow3(d_));
+    if (nParticle_.size())
+    {
+        tV.ref() *= nParticle_;
+    }
+    return tV;
 }
 
 
