@@ -61,15 +61,16 @@ def test_default_scene_errors_below_bounds(tmp_path: Path) -> None:
         ("centroid", "implicitEuler", 8): 0.02,
         ("firstMoment", "implicitEuler", 8): 0.013,
         ("firstMoment", "richardson", 6): 0.006,
+        ("firstMoment", "auto", 0): 0.002,  # the default: chebyshev, 20 products here
     }
     errs = {}
     for (seeding, smoothing, n), bound in bounds.items():
-        alpha, _summary = _run(
-            tmp_path, seeding=seeding, smoothing=smoothing, **{f"{smoothing}Coeffs": {"nSteps": n}}
-        )
+        coeffs = {f"{smoothing}Coeffs": {"nSteps": n}} if n else {}
+        alpha, _summary = _run(tmp_path, seeding=seeding, smoothing=smoothing, **coeffs)
         errs[seeding, smoothing] = R.l2_error(alpha, ref, s["V"])
         assert errs[seeding, smoothing] < bound, (seeding, smoothing, errs)
         assert alpha.min() >= -1e-12 * alpha.max()
+    assert errs["firstMoment", "auto"] < errs["firstMoment", "richardson"]
     assert errs["firstMoment", "richardson"] < errs["firstMoment", "implicitEuler"]
     assert errs["firstMoment", "implicitEuler"] < errs["centroid", "implicitEuler"]
 

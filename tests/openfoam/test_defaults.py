@@ -1,5 +1,6 @@
-"""The default configuration (firstMoment seeding + Richardson-extrapolated implicit Euler):
-exactly conservative, non-negative, uniform on a lattice, decomposition independent."""
+"""The default configuration (firstMoment seeding + smoothing auto, which picks the chebyshev
+integrator on these meshes): exactly conservative, non-negative, uniform on a lattice,
+decomposition independent; the summary names what auto picked and why."""
 
 from __future__ import annotations
 
@@ -22,12 +23,33 @@ def test_defaults_conserve_and_stay_non_negative(tmp_path, nprocs: int) -> None:
     diffagg.write_cloud(case, **p)
     _defaults(case)
     summary = diffagg.run_aggregate(case, nprocs=nprocs)
-    assert (summary["seeding"], summary["smoothing"]) == ("firstMoment", "richardson")
-    assert summary["nSteps"] == 9  # linear solves per component: 6 + 3
+    assert (summary["seeding"], summary["smoothing"]) == ("firstMoment", "auto")
+    choice = summary["smoothingChoice"]
+    # uniform 3D grid, b = 6 dx: tau lambdaMax/2 = (3/2)(b/dx)^2 = 54, 24 matrix products
+    assert choice["model"] == "chebyshev"
+    assert choice["tauLambdaMaxHalf"] == pytest.approx(54, rel=1e-12)
+    assert summary["nSteps"] == choice["stages"] == 24
+    assert "within maxStages" in choice["reason"] and "b/dx = 6" in choice["reason"]
     for name, err in conservation(case, p).items():
         assert err <= 1e-12, name
     alpha = diffagg.read_field(case, "0", ALPHA)
     assert alpha.min() >= -1e-12 * alpha.max()
+
+
+def test_defaults_fall_back_to_richardson_with_a_corrected_laplacian(tmp_path) -> None:
+    """auto with a corrected snGrad (an explicit term outside the matrix): richardson, named
+    with the reason in the summary; still conservative to 1e-12 and non-negative."""
+    case = box_case(tmp_path / "box", n=(8, 8, 8), lengths=(0.008,) * 3)
+    p = random_particles(100, 0.0, 0.008, 1e-3, seed=23)
+    diffagg.write_cloud(case, **p)
+    diffagg.write_aggregate_dict(case, bandwidth=6, laplacian='"Gauss linear corrected"')
+    summary = diffagg.run_aggregate(case)
+    choice = summary["smoothingChoice"]
+    assert choice["model"] == "richardson" and "explicit correction" in choice["reason"]
+    assert summary["nSteps"] == 9  # linear solves per component: 6 + 3
+    for name, err in conservation(case, p).items():
+        assert err <= 1e-12, name
+    assert diffagg.read_field(case, "0", ALPHA).min() >= 0
 
 
 def test_defaults_on_tets(tmp_path) -> None:

@@ -464,6 +464,21 @@ void Foam::coarseGraining::aggregate
             }
         }
     }
+    if (nParticles)
+    {
+        // What the smoothing picked for this diffusivity (auto) and did
+        dictionary choice;
+        smoothing_->describe(choice);
+        if (choice.size())
+        {
+            summary.add("smoothingChoice", choice);
+            if (choice.found("reason"))
+            {
+                Info<< "    smoothing: " << choice.get<word>("model") << ", "
+                    << choice.get<string>("reason").c_str() << endl;
+            }
+        }
+    }
     {
         dictionary a;
         report(a, alpha, sumVp, sumVp);

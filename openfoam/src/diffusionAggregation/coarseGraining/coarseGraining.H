@@ -44,10 +44,12 @@ Usage
     alphaMin         1e-12;         // U.<cloud> defined where eps_s > alphaMin
     packingLimit     0.64;          // reported: volume of eps_s above it
     seeding          firstMoment;   // centroid (PCM) | firstMoment | gaussianKernel
-    smoothing        richardson;    // none|implicitEuler|richardson|crankNicolson|explicitEuler
-    richardsonCoeffs { nSteps 6; }
+    smoothing        auto;          // auto|chebyshev|richardson|implicitEuler|
+                                    // crankNicolson|explicitEuler|none
+    autoCoeffs       { tolerance 1e-3; maxStages 400; }
     laplacian        "Gauss linear uncorrected";
     solver           { solver PCG; preconditioner DIC; tolerance 1e-12; relTol 0; }
+                                    // (auto's implicit fallback: 1e-6)
     \endverbatim
 
 SourceFiles

@@ -406,8 +406,16 @@ Foam::scalar Foam::smoothingModel::explicitStepLimit
 ) const
 {
     tmp<fvScalarMatrix> tL(fvmLaplacian(gammaf, psi));
-    const fvScalarMatrix& L = tL();
+    return gMin(mesh_.V().field()/max(faceCoeffSum(tL(), psi), VSMALL));
+}
 
+
+Foam::scalarField Foam::smoothingModel::faceCoeffSum
+(
+    const fvScalarMatrix& L,
+    const volScalarField& psi
+) const
+{
     scalarField coeffSum(mesh_.nCells(), Zero);
 
     const labelUList& own = mesh_.owner();
@@ -430,8 +438,17 @@ Foam::scalar Foam::smoothingModel::explicitStepLimit
             }
         }
     }
+    return coeffSum;
+}
 
-    return gMin(mesh_.V().field()/max(coeffSum, VSMALL));
+
+Foam::scalar Foam::smoothingModel::gershgorinBound
+(
+    const fvScalarMatrix& L,
+    const volScalarField& psi
+) const
+{
+    return 2*gMax(faceCoeffSum(L, psi)/mesh_.V().field());
 }
 
 

@@ -25,8 +25,9 @@ Description
 Usage
     In system/diffusionAggregateDict:
     \verbatim
-    smoothing       implicitEuler;      // none | implicitEuler |
-                                        // crankNicolson | explicitEuler
+    smoothing       auto;               // auto | none | implicitEuler |
+                                        // crankNicolson | explicitEuler |
+                                        // richardson | chebyshev
     implicitEulerCoeffs { nSteps 8; }
     laplacian       "Gauss linear uncorrected";
     solver
@@ -41,7 +42,7 @@ Usage
     Keys:
     \table
         Property     | Description                          | Default
-        smoothing    | model name                           | implicitEuler
+        smoothing    | model name                           | auto
         laplacian    | Laplacian scheme (Gauss interp snGrad) | Gauss linear uncorrected
         solver       | linear-solver dictionary (fvSolution syntax) | PCG/DIC 1e-12
         reuseMatrix  | assemble the operator once per diffusivity | true
@@ -196,6 +197,22 @@ protected:
             volScalarField& psi
         ) const;
 
+        //- Per cell, the sum of the magnitudes of the Laplacian matrix L's
+        //  face coefficients (coupled patches included)
+        scalarField faceCoeffSum
+        (
+            const fvScalarMatrix& L,
+            const volScalarField& psi
+        ) const;
+
+        //- Gershgorin bound of the spectral radius of V^-1 L:
+        //  2 max over cells (over all ranks) of faceCoeffSum/V
+        scalar gershgorinBound
+        (
+            const fvScalarMatrix& L,
+            const volScalarField& psi
+        ) const;
+
 
 public:
 
@@ -259,8 +276,12 @@ public:
         //  linear-solver tolerance)
         virtual bool monotone() const { return false; }
 
+        //- What the last smooth() chose and did (stages, reasons), for
+        //  the run summary; nothing by default
+        virtual void describe(dictionary&) const {}
+
         //- Forget the cached operator (the diffusivity changed)
-        void clearCache() const
+        virtual void clearCache() const
         {
             matrices_.clear();
             matrixRDeltaT_.clear();

@@ -22,7 +22,7 @@ Foam::autoPtr<Foam::smoothingModel> Foam::smoothingModel::New
 {
     const word modelType
     (
-        dict.getOrDefault<word>("smoothing", "richardson")
+        dict.getOrDefault<word>("smoothing", "auto")
     );
 
     Info<< "Selecting smoothing model " << modelType << endl;

@@ -1,0 +1,180 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "automatic.H"
+#include "addToRunTimeSelectionTable.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace smoothingModels
+{
+    defineTypeNameAndDebug(automatic, 0);
+    addToRunTimeSelectionTable(smoothingModel, automatic, dictionary);
+}
+}
+
+
+// * * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+// The aggregation dictionary as the integrators read it: their
+// coefficients from autoCoeffs, the fallback's solver tolerance 1e-6
+// unless the user gave a solver
+static dictionary delegateDict
+(
+    const dictionary& dict,
+    const dictionary& autoCoeffs
+)
+{
+    dictionary d(dict);
+
+    dictionary cheb;
+    cheb.add("tolerance", autoCoeffs.getOrDefault<scalar>("tolerance", 1e-3));
+    cheb.add("limit", true);
+    d.set("chebyshevCoeffs", cheb);
+
+    dictionary rich;
+    rich.add("nSteps", 6);
+    rich.add("limit", true);
+    d.set("richardsonCoeffs", rich);
+
+    if (!dict.found("solver"))
+    {
+        dictionary solver;
+        solver.add("solver", "PCG");
+        solver.add("preconditioner", "DIC");
+        solver.add("tolerance", 1e-6);
+        solver.add("relTol", 0.0);
+        d.set("solver", solver);
+    }
+    return d;
+}
+
+} // End namespace Foam
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::smoothingModels::automatic::automatic
+(
+    const dictionary& dict,
+    const fvMesh& mesh
+)
+:
+    smoothingModel(typeName, dict, mesh),
+    maxStages_(coeffs_.getOrDefault<label>("maxStages", 400)),
+    chebyshev_(),
+    richardson_(),
+    chosen_(nullptr),
+    reason_(),
+    aUsed_(0)
+{
+    const scalar tol = coeffs_.getOrDefault<scalar>("tolerance", 1e-3);
+    if (!(tol > 0 && tol < 0.5))
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "tolerance must be in (0, 0.5), got " << tol
+            << exit(FatalIOError);
+    }
+    if (maxStages_ < 1)
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "maxStages must be >= 1, got " << maxStages_
+            << exit(FatalIOError);
+    }
+
+    const dictionary d(delegateDict(dict, coeffs_));
+    if (matrixIsLinear())
+    {
+        chebyshev_.reset(new chebyshev(d, mesh));
+    }
+    richardson_.reset(new richardson(d, mesh));
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::label Foam::smoothingModels::automatic::nSteps() const
+{
+    return chosen_ ? chosen_->nSteps() : 0;
+}
+
+
+void Foam::smoothingModels::automatic::clearCache() const
+{
+    smoothingModel::clearCache();
+    if (chebyshev_.valid()) chebyshev_->clearCache();
+    richardson_->clearCache();
+}
+
+
+Foam::label Foam::smoothingModels::automatic::smooth
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    if (!chebyshev_.valid())
+    {
+        chosen_ = &richardson_();
+        aUsed_ = 0;
+        reason_ =
+            "the Laplacian \"" + laplacian_ + "\" has an explicit correction"
+            " (chebyshev needs the matrix operator)";
+        return richardson_->smooth(psi, gammaf, tau);
+    }
+
+    const scalar a = chebyshev_->spectralWidth(psi, gammaf, tau);
+    const label K = chebyshev_->stages(a);
+    aUsed_ = a;
+
+    OStringStream os;
+    os  << "tau*lambdaMax/2 = " << a << " (b/dx = "
+        << std::sqrt(2*a/max(mesh_.nSolutionD(), 1)) << " at the smallest"
+        << " cells): chebyshev needs " << K << " matrix products";
+    if (K <= maxStages_)
+    {
+        chosen_ = &chebyshev_();
+        reason_ = os.str() + ", within maxStages " + Foam::name(maxStages_);
+        return chebyshev_->smooth(psi, gammaf, tau);
+    }
+
+    chosen_ = &richardson_();
+    reason_ =
+        os.str() + ", above maxStages " + Foam::name(maxStages_)
+      + ": richardson (9 implicit solves, PCG adapts to the spectrum)";
+    return richardson_->smooth(psi, gammaf, tau);
+}
+
+
+void Foam::smoothingModels::automatic::describe(dictionary& dict) const
+{
+    if (chosen_ == chebyshev_.get())
+    {
+        chebyshev_->describe(dict);
+    }
+    else
+    {
+        dict.add("model", richardson::typeName);
+        dict.add("solves", richardson_->nSteps());
+        dict.add("tauLambdaMaxHalf", aUsed_);
+    }
+    dict.add("reason", reason_);
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,277 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+\*---------------------------------------------------------------------------*/
+
+#include "chebyshev.H"
+#include "addToRunTimeSelectionTable.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace smoothingModels
+{
+    defineTypeNameAndDebug(chebyshev, 0);
+    addToRunTimeSelectionTable(smoothingModel, chebyshev, dictionary);
+}
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::smoothingModels::chebyshev::chebyshev
+(
+    const dictionary& dict,
+    const fvMesh& mesh
+)
+:
+    smoothingModel(typeName, dict, mesh),
+    tolerance_(coeffs_.getOrDefault<scalar>("tolerance", 1e-3)),
+    maxStages_(coeffs_.getOrDefault<label>("maxStages", 100000)),
+    limit_(coeffs_.getOrDefault<bool>("limit", true)),
+    nStagesUsed_(0),
+    aUsed_(0),
+    limited_(0)
+{
+    if (!(tolerance_ > 0 && tolerance_ < 0.5))
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "tolerance must be in (0, 0.5), got " << tolerance_
+            << exit(FatalIOError);
+    }
+    if (maxStages_ < 1)
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "maxStages must be >= 1, got " << maxStages_
+            << exit(FatalIOError);
+    }
+    if (!matrixIsLinear())
+    {
+        FatalIOErrorInFunction(dict)
+            << "chebyshev needs a Laplacian without explicit correction"
+            << " (snGrad uncorrected or orthogonal), got \"" << laplacian_
+            << "\": its spectrum is not bounded by the matrix coefficients;"
+            << " use richardson or implicitEuler" << exit(FatalIOError);
+    }
+}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::scalarList Foam::smoothingModels::chebyshev::weights
+(
+    const scalar a,
+    const scalar tol
+)
+{
+    if (!(a > 0))
+    {
+        return scalarList(1, scalar(1));
+    }
+
+    // Miller's backward recurrence I(k-1) = I(k+1) + (2k/a) I(k), started
+    // far enough above the order where e^-a Ik(a) ~ exp(-k^2/(2a)) is below
+    // round-off, rescaled as it grows; normalised by I0 + 2 sum Ik = e^a
+    const label M = label(a + 12*std::sqrt(a) + 40);
+    scalarList w(M + 2, Zero);
+    w[M] = 1e-300;
+    for (label k = M; k > 0; --k)
+    {
+        w[k - 1] = w[k + 1] + (2*k/a)*w[k];
+        if (w[k - 1] > 1e250)
+        {
+            for (label j = k - 1; j <= M; ++j)
+            {
+                w[j] *= 1e-250;
+            }
+        }
+    }
+    scalar sum = w[0];
+    for (label k = 1; k <= M; ++k)
+    {
+        w[k] *= 2;
+        sum += w[k];
+    }
+
+    // The first K whose tail sum(w_k, k > K) is below tol
+    scalar tail = 0;
+    label K = M;
+    for (label k = M; k >= 1; --k)
+    {
+        tail += w[k]/sum;
+        if (tail > tol)
+        {
+            K = k;
+            break;
+        }
+    }
+
+    scalarList wK(K + 1);
+    scalar sumK = 0;
+    for (label k = 0; k <= K; ++k)
+    {
+        sumK += w[k];
+    }
+    for (label k = 0; k <= K; ++k)
+    {
+        wK[k] = w[k]/sumK;
+    }
+    return wK;
+}
+
+
+const Foam::fvScalarMatrix&
+Foam::smoothingModels::chebyshev::laplacianMatrix
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    tmp<fvScalarMatrix>& storage
+) const
+{
+    // The operator rDeltaT V - theta L with rDeltaT = 0, theta = -1: the
+    // Laplacian itself (positive upper), through the base class's cache
+    return implicitOperator
+    (
+        gammaf,
+        psi,
+        dimensionedScalar("rDeltaT", dimless/dimTime, Zero),
+        -1,
+        storage
+    );
+}
+
+
+Foam::scalar Foam::smoothingModels::chebyshev::spectralWidth
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    tmp<fvScalarMatrix> storage;
+    return tau*gershgorinBound(laplacianMatrix(psi, gammaf, storage), psi)/2;
+}
+
+
+Foam::label Foam::smoothingModels::chebyshev::nSteps() const
+{
+    return nStagesUsed_;
+}
+
+
+void Foam::smoothingModels::chebyshev::describe(dictionary& dict) const
+{
+    dict.add("model", typeName);
+    dict.add("stages", nStagesUsed_);
+    dict.add("tauLambdaMaxHalf", aUsed_);
+    dict.add("tolerance", tolerance_);
+    dict.add("limitedMass", limited_);
+}
+
+
+Foam::label Foam::smoothingModels::chebyshev::smooth
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    tmp<fvScalarMatrix> storage;
+    const fvScalarMatrix& L = laplacianMatrix(psi, gammaf, storage);
+    const scalar lambdaMax = gershgorinBound(L, psi);
+    const scalar a = tau*lambdaMax/2;
+    const scalarList w(weights(a, tolerance_));
+    const label K = w.size() - 1;
+    if (K > maxStages_)
+    {
+        FatalErrorInFunction
+            << "chebyshev: tau*lambdaMax/2 = " << a << " needs " << K
+            << " matrix products, above maxStages " << maxStages_
+            << "; use richardson" << exit(FatalError);
+    }
+    nStagesUsed_ = K;
+    aUsed_ = a;
+    limited_ = 0;
+    if (K == 0)
+    {
+        return 0;
+    }
+
+    const scalarField seed(psi.primitiveField());
+    // A non-negative seed (up to round-off: a seeding's 1 - sum of weights)
+    const bool nonNegative = gMin(seed) >= -1e-12*gMax(mag(seed));
+
+    // Z x = x + r*lap(x), r = (2/lambdaMax)/V; T0 = seed, T1 = Z seed,
+    // T(k+1) = 2 Z Tk - T(k-1); psi holds Tk (its coupled boundary values
+    // kept up to date), prev holds T(k-1)
+    const scalarField r((2/lambdaMax)/mesh_.V().field());
+    scalarField result(w[0]*seed);
+    scalarField prev(seed);
+    scalarField lap(seed.size(), Zero);
+
+    for (label k = 0; k < K; ++k)
+    {
+        addFluxForm(L, psi, lap, 1);
+        scalarField& x = psi.primitiveFieldRef();
+        const scalar c = k ? 2 : 1;
+        const scalar d = k ? 1 : 0;
+        const scalar wk = w[k + 1];
+        forAll(x, i)
+        {
+            const scalar next = c*(x[i] + r[i]*lap[i]) - d*prev[i];
+            prev[i] = x[i];
+            x[i] = next;
+            result[i] += wk*next;
+            lap[i] = 0;
+        }
+        psi.correctBoundaryConditions();
+    }
+
+    psi.primitiveFieldRef() = result;
+
+    if (limit_ && nonNegative)
+    {
+        // Conservative positivity limiter: negatives to zero, the positive
+        // part scaled by one factor so that the total is unchanged
+        scalarField& u = psi.primitiveFieldRef();
+        const scalarField& V = mesh_.V().field();
+        scalar negative = 0;
+        scalar positive = 0;
+        forAll(u, i)
+        {
+            if (u[i] < 0)
+            {
+                negative -= u[i]*V[i];
+            }
+            else
+            {
+                positive += u[i]*V[i];
+            }
+        }
+        reduce(negative, sumOp<scalar>());
+        reduce(positive, sumOp<scalar>());
+        if (negative > 0 && positive > 0)
+        {
+            const scalar f = max(scalar(0), (positive - negative)/positive);
+            forAll(u, i)
+            {
+                u[i] = u[i] < 0 ? 0 : f*u[i];
+            }
+            limited_ = negative/max(positive - negative, VSMALL);
+        }
+    }
+    psi.correctBoundaryConditions();
+
+    return 0;
+}
+
+
+// ************************************************************************* //

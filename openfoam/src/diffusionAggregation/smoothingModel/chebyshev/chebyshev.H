@@ -1,0 +1,197 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+Class
+    Foam::smoothingModels::chebyshev
+
+Description
+    Super-time-stepping explicit integrator: the Chebyshev expansion of the
+    exact semi-discrete solution exp(tau A) psi, A = V^-1 L the Laplacian
+    matrix per unit volume, in K matrix products with K ~ sqrt(tau lambdaMax)
+    ~ b/dx (explicit Euler needs ~ (b/dx)^2 steps).
+
+    The spectrum of A lies in [-lambdaMax, 0], lambdaMax = 2 max over cells
+    of (sum of the cell's face coefficients)/V (Gershgorin; reduced over
+    ranks).  With Z = I + (2/lambdaMax) A (spectrum in [-1, 1]) and
+    a = tau lambdaMax/2,
+    \verbatim
+        exp(tau A) = e^-a [I0(a) + 2 sum_k Ik(a) Tk(Z)]
+    \endverbatim
+    The weights w0 = e^-a I0(a), wk = 2 e^-a Ik(a) come from Miller's
+    backward recurrence of the modified Bessel functions (normalised by
+    their sum, which is exactly 1), and the series is cut at the first K
+    whose tail sum(w_k, k > K) is below \c tolerance.  The K + 1 weights are
+    rescaled to sum 1: each Tk(Z) psi preserves sum(psi V) (each step adds
+    face fluxes in pairs), so the result conserves it to round-off, and the
+    polynomial is exact at lambda = 0.  Over the whole spectrum the error of
+    the polynomial is below 2 tol/(1 - tol), the grid-scale (checkerboard)
+    mode included (it is damped to that level, not left undamped as at
+    explicit Euler's stability limit).  The stages are the three-term
+    recurrence T(k+1) = 2 Z Tk - T(k-1), each one flux-form Laplacian
+    product from the matrix coefficients (assembled once per diffusivity);
+    no global dot products (the only reductions: lambdaMax per call and the
+    limiter's two sums).
+
+    Positivity is not guaranteed by a polynomial.  Measured on the hard
+    meshes (tets, polyhedra, skewed hexes, graded rods) at tol 1e-3 the
+    unlimited result stayed >= 0 (on a uniform lattice Tk(Z) of a single
+    cell is a sum of shifts, so it cannot go negative); at tol 0.3 on tets
+    it reached -5 % of the maximum.  So a conservative limiter acts on a
+    field whose seed is non-negative up to round-off (min >= -1e-12
+    max|seed|; \c limit true): negative cells are set to zero and the
+    positive cells scaled by one factor (1 - negative mass/positive mass),
+    so the result is non-negative and conserves exactly; the mass moved is
+    reported (smoothingChoice limitedMass).  A signed seed (a momentum or
+    force component) is left unlimited.
+
+    Needs a Laplacian without explicit correction (uncorrected or
+    orthogonal snGrad): with a corrected scheme the operator is neither the
+    matrix nor bounded by its Gershgorin bound, and the model refuses with
+    a fatal error (use richardson or implicitEuler there).
+
+Usage
+    \verbatim
+    smoothing           chebyshev;
+    chebyshevCoeffs
+    {
+        tolerance       1e-3;   // tail of the expansion left out
+        maxStages       100000; // refuse more matrix products than this
+        limit           true;   // conservative positivity limiter
+    }
+    \endverbatim
+
+    \table
+        Property  | Description                                | Default
+        tolerance | weight tail cut off (error <= 2 tol/(1 - tol)) | 1e-3
+        maxStages | largest number of matrix products allowed  | 100000
+        limit     | conservative positivity limiter            | true
+    \endtable
+
+SourceFiles
+    chebyshev.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef smoothingModels_chebyshev_H
+#define smoothingModels_chebyshev_H
+
+#include "smoothingModel.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace smoothingModels
+{
+
+/*---------------------------------------------------------------------------*\
+                         Class chebyshev Declaration
+\*---------------------------------------------------------------------------*/
+
+class chebyshev
+:
+    public smoothingModel
+{
+    // Private Data
+
+        //- Tail of the expansion's weights left out
+        scalar tolerance_;
+
+        //- Refuse more matrix products than this
+        label maxStages_;
+
+        //- Conservative positivity limiter
+        bool limit_;
+
+        //- Matrix products of the last smooth() (0 before the first)
+        mutable label nStagesUsed_;
+
+        //- a = tau lambdaMax/2 of the last smooth()
+        mutable scalar aUsed_;
+
+        //- Mass moved by the limiter in the last smooth(), relative to the
+        //  field's total
+        mutable scalar limited_;
+
+
+    // Private Member Functions
+
+        //- The Laplacian matrix (cached per diffusivity)
+        const fvScalarMatrix& laplacianMatrix
+        (
+            volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            tmp<fvScalarMatrix>& storage
+        ) const;
+
+
+public:
+
+    //- Runtime type information
+    TypeName("chebyshev");
+
+
+    // Constructors
+
+        //- Construct from dictionary and mesh
+        chebyshev(const dictionary& dict, const fvMesh& mesh);
+
+
+    //- Destructor
+    virtual ~chebyshev() = default;
+
+
+    // Member Functions
+
+        //- The rescaled weights w0 ... wK of exp(a(z - 1)) in Chebyshev
+        //  polynomials Tk(z), K the first order whose tail is below tol
+        static scalarList weights(const scalar a, const scalar tol);
+
+        //- tau lambdaMax/2 for this diffusivity (the Laplacian matrix
+        //  assembled, or taken from the cache)
+        scalar spectralWidth
+        (
+            volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            const scalar tau
+        ) const;
+
+        //- Matrix products smooth() takes for a = tau lambdaMax/2
+        label stages(const scalar a) const
+        {
+            return weights(a, tolerance_).size() - 1;
+        }
+
+        //- Matrix products of the last smooth()
+        virtual label nSteps() const;
+
+        //- Diffuse psi over tau; returns 0 (no linear solves)
+        virtual label smooth
+        (
+            volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            const scalar tau
+        ) const;
+
+        //- What the last smooth() did (stages, a, limiter)
+        virtual void describe(dictionary& dict) const;
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace smoothingModels
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //
