@@ -32,7 +32,13 @@ SOLVER = {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-14, "relTol"
 
 def run(case: Path, **entries: Any) -> tuple[np.ndarray, dict[str, Any], float]:
     """Run diffusionAggregate with these dictionary entries: alpha, summary, wall time."""
-    base: dict[str, Any] = {"bandwidth": B, "outputs": ["alpha"], "solver": SOLVER}
+    # PCM unless a row names its seeding (the utility's default is firstMoment)
+    base: dict[str, Any] = {
+        "bandwidth": B,
+        "outputs": ["alpha"],
+        "solver": SOLVER,
+        "seeding": "centroid",
+    }
     base.update(entries)
     diffagg.write_aggregate_dict(case, **base)
     t = time.perf_counter()
@@ -195,6 +201,11 @@ def study_method_table() -> list[dict[str, Any]]:
             case, seeding="firstMoment", smoothing="richardson", richardsonCoeffs={"nSteps": n}
         )
         add(f"firstMoment + richardson N={n} (N/2 + N steps)", a, n + n // 2, t)
+    a, summary, t = run(case, smoothing="chebyshev")
+    add(f"PCM + chebyshev ({summary['nSteps']} products)", a, 0, t)
+    a, summary, t = run(case, seeding=None, smoothing=None)  # no entries: the defaults
+    add(f"the default: firstMoment + auto ({summary['smoothingChoice']['model']}, "
+        f"{summary['nSteps']} products)", a, 0, t)  # fmt: skip
     return rows
 
 

@@ -147,3 +147,19 @@ def test_chebyshev_refuses_a_corrected_laplacian(tmp_path) -> None:
         diffagg.run_aggregate(tmp_path)
     assert "chebyshev needs a Laplacian without explicit correction" in info.value.fatal_text
     assert not (tmp_path / "0" / ALPHA).exists()
+
+
+def test_chebyshev_one_pass_equals_each_field_alone(tmp_path) -> None:
+    """alpha, momentum and force stepped together (one face loop per stage for all seven)
+    give each field bit for bit what it gets when smoothed alone."""
+    case = box_case(tmp_path / "box", n=(10, 10, 10), lengths=(0.01,) * 3)
+    p = random_particles(300, 0.0, 0.01, DP, seed=5)
+    diffagg.write_cloud(case, **p)
+    fields = {}
+    for outputs in (["alpha", "U", "F"], ["alpha"], ["F"]):
+        diffagg.write_aggregate_dict(case, bandwidth=6, smoothing="chebyshev", outputs=outputs)
+        diffagg.run_aggregate(case)
+        for name in outputs:
+            fields[name, len(outputs)] = diffagg.read_field(case, "0", f"{name}.particles")
+    assert np.array_equal(fields["alpha", 3], fields["alpha", 1])
+    assert np.array_equal(fields["F", 3], fields["F", 1])

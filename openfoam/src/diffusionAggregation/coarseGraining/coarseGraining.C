@@ -132,17 +132,22 @@ static Pair<fileName> writeTemporary(const GeoField& fld)
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
-Foam::volScalarField& Foam::coarseGraining::work() const
+Foam::volScalarField& Foam::coarseGraining::work(const label i) const
 {
-    if (!workPtr_.valid())
+    if (work_.size() <= i)
     {
-        workPtr_.reset
+        work_.resize(i + 1);
+    }
+    if (!work_.set(i))
+    {
+        work_.set
         (
+            i,
             new volScalarField
             (
                 IOobject
                 (
-                    "coarseGraining:work",
+                    "coarseGraining:work" + Foam::name(i),
                     mesh_.time().timeName(),
                     mesh_,
                     IOobject::NO_READ,
@@ -155,7 +160,29 @@ Foam::volScalarField& Foam::coarseGraining::work() const
             )
         );
     }
-    return workPtr_();
+    return work_[i];
+}
+
+
+Foam::labelList Foam::coarseGraining::smoothTogether
+(
+    UPtrList<scalarField>& fields,
+    const surfaceScalarField& Df
+) const
+{
+    UPtrList<volScalarField> w(fields.size());
+    forAll(fields, j)
+    {
+        w.set(j, &work(j));
+        w[j].primitiveFieldRef() = fields[j];
+        w[j].correctBoundaryConditions();
+    }
+    const labelList nIter(smoothing_->smoothAll(w, Df, 1.0));
+    forAll(fields, j)
+    {
+        fields[j] = w[j].primitiveField();
+    }
+    return nIter;
 }
 
 
@@ -371,12 +398,9 @@ Foam::label Foam::coarseGraining::smooth
     const surfaceScalarField& Df
 ) const
 {
-    volScalarField& w = work();
-    w.primitiveFieldRef() = psi;
-    w.correctBoundaryConditions();
-    const label nIter = smoothing_->smooth(w, Df, 1.0);
-    psi = w.primitiveField();
-    return nIter;
+    UPtrList<scalarField> fields(1);
+    fields.set(0, &psi);
+    return smoothTogether(fields, Df)[0];
 }
 
 
@@ -386,14 +410,19 @@ Foam::label Foam::coarseGraining::smooth
     const surfaceScalarField& Df
 ) const
 {
-    label nIter = 0;
+    PtrList<scalarField> c(vector::nComponents);
+    UPtrList<scalarField> fields(vector::nComponents);
     for (direction cmpt = 0; cmpt < vector::nComponents; ++cmpt)
     {
-        scalarField c(psi.component(cmpt));
-        nIter += smooth(c, Df);
-        psi.replace(cmpt, c);
+        c.set(cmpt, new scalarField(psi.component(cmpt)));
+        fields.set(cmpt, &c[cmpt]);
     }
-    return nIter;
+    const labelList nIter(smoothTogether(fields, Df));
+    for (direction cmpt = 0; cmpt < vector::nComponents; ++cmpt)
+    {
+        psi.replace(cmpt, c[cmpt]);
+    }
+    return sum(nIter);
 }
 
 
@@ -445,11 +474,54 @@ void Foam::coarseGraining::aggregate
     DfPtr_.reset(diffusivity(cells, d, summary).ptr());
     const surfaceScalarField& Df = DfPtr_();
 
+    // alpha, the momentum and the force components smoothed together (the
+    // explicit integrators read each face once per stage for all of them)
     label nIter = 0;
+    label nIterU = 0;
+    label nIterF = 0;
     scalar clipped = 0;
     if (nParticles)
     {
-        nIter = smooth(alpha, Df);
+        PtrList<scalarField> parts(6);
+        UPtrList<scalarField> fields(7);
+        label nf = 0;
+        fields.set(nf++, &alpha);
+        for (direction c = 0; c < vector::nComponents; ++c)
+        {
+            if (doU_)
+            {
+                parts.set(c, new scalarField(momentum.component(c)));
+                fields.set(nf++, &parts[c]);
+            }
+        }
+        for (direction c = 0; c < vector::nComponents; ++c)
+        {
+            if (doF_)
+            {
+                parts.set(3 + c, new scalarField(force.component(c)));
+                fields.set(nf++, &parts[3 + c]);
+            }
+        }
+        fields.resize(nf);
+        const labelList it(smoothTogether(fields, Df));
+        nIter = it[0];
+        label j = 1;
+        for (direction c = 0; c < vector::nComponents; ++c)
+        {
+            if (doU_)
+            {
+                momentum.replace(c, parts[c]);
+                nIterU += it[j++];
+            }
+        }
+        for (direction c = 0; c < vector::nComponents; ++c)
+        {
+            if (doF_)
+            {
+                force.replace(c, parts[3 + c]);
+                nIterF += it[j++];
+            }
+        }
 
         // A monotone scheme cannot make negatives: any are linear-solver
         // round-off.  Remove them conservatively (scale the positive part).
@@ -525,8 +597,7 @@ void Foam::coarseGraining::aggregate
 
     if (doU_)
     {
-        label it = 0;
-        if (nParticles) it = smooth(momentum, Df);
+        const label it = nIterU;
 
         const scalarField& V = mesh_.V().field();
 
@@ -584,8 +655,7 @@ void Foam::coarseGraining::aggregate
 
     if (doF_)
     {
-        label it = 0;
-        if (nParticles) it = smooth(force, Df);
+        const label it = nIterF;
 
         dictionary fd;
         const vector integral(accurateSum(force*mesh_.V().field()));

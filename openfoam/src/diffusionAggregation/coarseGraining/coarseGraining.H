@@ -131,14 +131,24 @@ class coarseGraining
         //- Face diffusivity of the last aggregation
         autoPtr<surfaceScalarField> DfPtr_;
 
-        //- Work field with zero-flux boundaries
-        mutable autoPtr<volScalarField> workPtr_;
+        //- Work fields with zero-flux boundaries (one per field smoothed
+        //  together)
+        mutable PtrList<volScalarField> work_;
 
 
     // Private Member Functions
 
-        //- The work field
-        volScalarField& work() const;
+        //- The i-th work field
+        volScalarField& work(const label i) const;
+
+        //- Smooth these internal fields together (one integrator call:
+        //  the explicit integrators step all of them in one pass);
+        //  returns each one's linear-solver iterations
+        labelList smoothTogether
+        (
+            UPtrList<scalarField>& fields,
+            const surfaceScalarField& Df
+        ) const;
 
         //- Statistics of a smoothed scalar density into the summary
         void report

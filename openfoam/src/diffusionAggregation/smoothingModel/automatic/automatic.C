@@ -121,7 +121,7 @@ void Foam::smoothingModels::automatic::clearCache() const
 }
 
 
-Foam::label Foam::smoothingModels::automatic::smooth
+const Foam::smoothingModel& Foam::smoothingModels::automatic::choose
 (
     volScalarField& psi,
     const surfaceScalarField& gammaf,
@@ -135,7 +135,7 @@ Foam::label Foam::smoothingModels::automatic::smooth
         reason_ =
             "the Laplacian \"" + laplacian_ + "\" has an explicit correction"
             " (chebyshev needs the matrix operator)";
-        return richardson_->smooth(psi, gammaf, tau);
+        return *chosen_;
     }
 
     const scalar a = chebyshev_->spectralWidth(psi, gammaf, tau);
@@ -150,14 +150,41 @@ Foam::label Foam::smoothingModels::automatic::smooth
     {
         chosen_ = &chebyshev_();
         reason_ = os.str() + ", within maxStages " + Foam::name(maxStages_);
-        return chebyshev_->smooth(psi, gammaf, tau);
     }
+    else
+    {
+        chosen_ = &richardson_();
+        reason_ =
+            os.str() + ", above maxStages " + Foam::name(maxStages_)
+          + ": richardson (9 implicit solves, PCG adapts to the spectrum)";
+    }
+    return *chosen_;
+}
 
-    chosen_ = &richardson_();
-    reason_ =
-        os.str() + ", above maxStages " + Foam::name(maxStages_)
-      + ": richardson (9 implicit solves, PCG adapts to the spectrum)";
-    return richardson_->smooth(psi, gammaf, tau);
+
+Foam::label Foam::smoothingModels::automatic::smooth
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    return choose(psi, gammaf, tau).smooth(psi, gammaf, tau);
+}
+
+
+Foam::labelList Foam::smoothingModels::automatic::smoothAll
+(
+    UPtrList<volScalarField>& psis,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    if (psis.empty())
+    {
+        return labelList();
+    }
+    return choose(psis[0], gammaf, tau).smoothAll(psis, gammaf, tau);
 }
 
 

@@ -91,6 +91,17 @@ class automatic
         mutable scalar aUsed_;
 
 
+    // Private Member Functions
+
+        //- Pick the integrator for this diffusivity; records why
+        const smoothingModel& choose
+        (
+            volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            const scalar tau
+        ) const;
+
+
 public:
 
     //- Runtime type information
@@ -121,6 +132,14 @@ public:
         virtual label smooth
         (
             volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            const scalar tau
+        ) const;
+
+        //- Diffuse several fields with the integrator picked for gammaf
+        virtual labelList smoothAll
+        (
+            UPtrList<volScalarField>& psis,
             const surfaceScalarField& gammaf,
             const scalar tau
         ) const;

@@ -184,9 +184,29 @@ Foam::label Foam::smoothingModels::chebyshev::smooth
     const scalar tau
 ) const
 {
+    UPtrList<volScalarField> psis(1);
+    psis.set(0, &psi);
+    return smoothAll(psis, gammaf, tau)[0];
+}
+
+
+Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
+(
+    UPtrList<volScalarField>& psis,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    const label nf = psis.size();
+    const labelList noSolves(nf, Zero);
+    if (!nf)
+    {
+        return noSolves;
+    }
+
     tmp<fvScalarMatrix> storage;
-    const fvScalarMatrix& L = laplacianMatrix(psi, gammaf, storage);
-    const scalar lambdaMax = gershgorinBound(L, psi);
+    const fvScalarMatrix& L = laplacianMatrix(psis[0], gammaf, storage);
+    const scalar lambdaMax = gershgorinBound(L, psis[0]);
     const scalar a = tau*lambdaMax/2;
     const scalarList w(weights(a, tolerance_));
     const label K = w.size() - 1;
@@ -202,75 +222,119 @@ Foam::label Foam::smoothingModels::chebyshev::smooth
     limited_ = 0;
     if (K == 0)
     {
-        return 0;
+        return noSolves;
     }
 
-    const scalarField seed(psi.primitiveField());
-    // A non-negative seed (up to round-off: a seeding's 1 - sum of weights)
-    const bool nonNegative = gMin(seed) >= -1e-12*gMax(mag(seed));
-
     // Z x = x + r*lap(x), r = (2/lambdaMax)/V; T0 = seed, T1 = Z seed,
-    // T(k+1) = 2 Z Tk - T(k-1); psi holds Tk (its coupled boundary values
-    // kept up to date), prev holds T(k-1)
+    // T(k+1) = 2 Z Tk - T(k-1); psis hold Tk (their coupled boundary values
+    // kept up to date), prev holds T(k-1).  All fields advance together:
+    // one face loop and one cell loop per stage.
+    const label n = mesh_.nCells();
     const scalarField r((2/lambdaMax)/mesh_.V().field());
-    scalarField result(w[0]*seed);
-    scalarField prev(seed);
-    scalarField lap(seed.size(), Zero);
+    PtrList<scalarField> result(nf);
+    PtrList<scalarField> prev(nf);
+    PtrList<scalarField> lap(nf);
+    UPtrList<scalarField> lapRefs(nf);
+    boolList nonNegative(nf);
+    forAll(psis, j)
+    {
+        const scalarField& seed = psis[j].primitiveField();
+        // A non-negative seed (up to round-off: a seeding's 1 - sum of
+        // its weights)
+        nonNegative[j] = gMin(seed) >= -1e-12*gMax(mag(seed));
+        result.set(j, new scalarField(w[0]*seed));
+        prev.set(j, new scalarField(seed));
+        lap.set(j, new scalarField(n, Zero));
+        lapRefs.set(j, &lap[j]);
+    }
 
+    List<scalar*> xp(nf);
+    List<scalar*> pp(nf);
+    List<scalar*> lp(nf);
+    List<scalar*> rp(nf);
     for (label k = 0; k < K; ++k)
     {
-        addFluxForm(L, psi, lap, 1);
-        scalarField& x = psi.primitiveFieldRef();
+        addFluxForm(L, psis, lapRefs, 1);
+
+        forAll(psis, j)
+        {
+            xp[j] = psis[j].primitiveFieldRef().data();
+            pp[j] = prev[j].data();
+            lp[j] = lap[j].data();
+            rp[j] = result[j].data();
+        }
         const scalar c = k ? 2 : 1;
         const scalar d = k ? 1 : 0;
         const scalar wk = w[k + 1];
-        forAll(x, i)
+        for (label i = 0; i < n; ++i)
         {
-            const scalar next = c*(x[i] + r[i]*lap[i]) - d*prev[i];
-            prev[i] = x[i];
-            x[i] = next;
-            result[i] += wk*next;
-            lap[i] = 0;
+            const scalar ri = r[i];
+            for (label j = 0; j < nf; ++j)
+            {
+                const scalar xi = xp[j][i];
+                const scalar next = c*(xi + ri*lp[j][i]) - d*pp[j][i];
+                pp[j][i] = xi;
+                xp[j][i] = next;
+                rp[j][i] += wk*next;
+                lp[j][i] = 0;
+            }
         }
-        psi.correctBoundaryConditions();
+        forAll(psis, j)
+        {
+            psis[j].correctBoundaryConditions();
+        }
     }
 
-    psi.primitiveFieldRef() = result;
-
-    if (limit_ && nonNegative)
+    forAll(psis, j)
     {
-        // Conservative positivity limiter: negatives to zero, the positive
-        // part scaled by one factor so that the total is unchanged
-        scalarField& u = psi.primitiveFieldRef();
-        const scalarField& V = mesh_.V().field();
-        scalar negative = 0;
-        scalar positive = 0;
-        forAll(u, i)
+        psis[j].primitiveFieldRef() = result[j];
+        const scalar moved =
+            (limit_ && nonNegative[j]) ? limitPositive(psis[j]) : 0;
+        if (j == 0)
         {
-            if (u[i] < 0)
-            {
-                negative -= u[i]*V[i];
-            }
-            else
-            {
-                positive += u[i]*V[i];
-            }
+            limited_ = moved;
         }
-        reduce(negative, sumOp<scalar>());
-        reduce(positive, sumOp<scalar>());
-        if (negative > 0 && positive > 0)
+        psis[j].correctBoundaryConditions();
+    }
+
+    return noSolves;
+}
+
+
+Foam::scalar Foam::smoothingModels::chebyshev::limitPositive
+(
+    volScalarField& psi
+) const
+{
+    // Negatives to zero, the positive part scaled by one factor so that
+    // the total is unchanged; returns the moved mass over the total
+    scalarField& u = psi.primitiveFieldRef();
+    const scalarField& V = mesh_.V().field();
+    scalar negative = 0;
+    scalar positive = 0;
+    forAll(u, i)
+    {
+        if (u[i] < 0)
         {
-            const scalar f = max(scalar(0), (positive - negative)/positive);
-            forAll(u, i)
-            {
-                u[i] = u[i] < 0 ? 0 : f*u[i];
-            }
-            limited_ = negative/max(positive - negative, VSMALL);
+            negative -= u[i]*V[i];
+        }
+        else
+        {
+            positive += u[i]*V[i];
         }
     }
-    psi.correctBoundaryConditions();
-
-    return 0;
+    reduce(negative, sumOp<scalar>());
+    reduce(positive, sumOp<scalar>());
+    if (!(negative > 0 && positive > 0))
+    {
+        return 0;
+    }
+    const scalar f = max(scalar(0), (positive - negative)/positive);
+    forAll(u, i)
+    {
+        u[i] = u[i] < 0 ? 0 : f*u[i];
+    }
+    return negative/max(positive - negative, VSMALL);
 }
 
 

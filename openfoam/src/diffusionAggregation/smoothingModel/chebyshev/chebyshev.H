@@ -39,6 +39,15 @@ Description
     no global dot products (the only reductions: lambdaMax per call and the
     limiter's two sums).
 
+    smoothAll steps several fields (coarseGraining: eps_s, the momentum and
+    the force components) together.  Counted traffic per cell and stage on
+    a hex mesh (3 internal faces per cell, 4-byte labels): one field alone
+    moves 48 B of face addressing and coefficients, 24 B of field values
+    in the face loop and 72 B in the cell update (x, r, lap, prev, result),
+    144 B; seven fields one after the other 1008 B, together
+    48 + 8 + 7*(24 + 64) = 672 B (the addressing, coefficients and r read
+    once for all).
+
     Positivity is not guaranteed by a polynomial.  Measured on the hard
     meshes (tets, polyhedra, skewed hexes, graded rods) at tol 1e-3 the
     unlimited result stayed >= 0 (on a uniform lattice Tk(Z) of a single
@@ -116,12 +125,16 @@ class chebyshev
         //- a = tau lambdaMax/2 of the last smooth()
         mutable scalar aUsed_;
 
-        //- Mass moved by the limiter in the last smooth(), relative to the
-        //  field's total
+        //- Mass moved by the limiter in the last smooth() from its first
+        //  field (alpha in coarseGraining), relative to the field's total
         mutable scalar limited_;
 
 
     // Private Member Functions
+
+        //- Conservative positivity limiter; returns the moved mass
+        //  relative to the field's total
+        scalar limitPositive(volScalarField& psi) const;
 
         //- The Laplacian matrix (cached per diffusivity)
         const fvScalarMatrix& laplacianMatrix
@@ -180,7 +193,18 @@ public:
             const scalar tau
         ) const;
 
-        //- What the last smooth() did (stages, a, limiter)
+        //- Diffuse several fields together: each stage is one face loop
+        //  (addressing and coefficient read once for all fields) and one
+        //  cell loop; returns zeros (no linear solves)
+        virtual labelList smoothAll
+        (
+            UPtrList<volScalarField>& psis,
+            const surfaceScalarField& gammaf,
+            const scalar tau
+        ) const;
+
+        //- What the last smooth() did (stages, a, the limiter's moved
+        //  mass of the first field)
         virtual void describe(dictionary& dict) const;
 };
 

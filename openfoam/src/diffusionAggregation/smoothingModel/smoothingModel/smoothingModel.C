@@ -256,41 +256,107 @@ void Foam::smoothingModel::addFluxForm
     const scalar scale
 ) const
 {
-    const scalarField& x = psi.primitiveField();
+    UPtrList<volScalarField> psis(1);
+    psis.set(0, const_cast<volScalarField*>(&psi));
+    UPtrList<scalarField> ys(1);
+    ys.set(0, &y);
+    addFluxForm(M, psis, ys, scale);
+}
+
+
+void Foam::smoothingModel::addFluxForm
+(
+    const fvScalarMatrix& M,
+    const UPtrList<volScalarField>& psis,
+    UPtrList<scalarField>& ys,
+    const scalar scale
+) const
+{
+    const label nf = psis.size();
     const labelUList& l = M.lduAddr().lowerAddr();
     const labelUList& u = M.lduAddr().upperAddr();
     const scalarField& upper = M.upper();
 
+    List<const scalar*> x(nf);
+    List<scalar*> y(nf);
+    forAll(psis, j)
+    {
+        x[j] = psis[j].primitiveField().cdata();
+        y[j] = ys[j].data();
+    }
+
     forAll(l, facei)
     {
-        const scalar flux = scale*upper[facei]*(x[u[facei]] - x[l[facei]]);
-        y[l[facei]] += flux;
-        y[u[facei]] -= flux;
+        const label a = l[facei];
+        const label b = u[facei];
+        const scalar c = scale*upper[facei];
+        for (label j = 0; j < nf; ++j)
+        {
+            const scalar flux = c*(x[j][b] - x[j][a]);
+            y[j][a] += flux;
+            y[j][b] -= flux;
+        }
     }
-    forAll(psi.boundaryField(), patchi)
+
+    forAll(mesh_.boundary(), patchi)
     {
-        const fvPatchScalarField& pf = psi.boundaryField()[patchi];
         const labelUList& fc = mesh_.boundary()[patchi].faceCells();
         const scalarField& ic = M.internalCoeffs()[patchi];
         const scalarField& bc = M.boundaryCoeffs()[patchi];
-        if (pf.coupled())
+        forAll(psis, j)
         {
-            // ic*x - bc*x_neighbour, with ic = bc for a Laplacian
-            const scalarField xn(pf.patchNeighbourField());
-            forAll(fc, i)
+            const fvPatchScalarField& pf = psis[j].boundaryField()[patchi];
+            const scalar* xj = x[j];
+            scalar* yj = y[j];
+            if (pf.coupled())
             {
-                const scalar xc = x[fc[i]];
-                y[fc[i]] += scale*(bc[i]*(xc - xn[i]) + (ic[i] - bc[i])*xc);
+                // ic*x - bc*x_neighbour, with ic = bc for a Laplacian
+                const scalarField xn(pf.patchNeighbourField());
+                forAll(fc, i)
+                {
+                    const scalar xc = xj[fc[i]];
+                    yj[fc[i]] +=
+                        scale*(bc[i]*(xc - xn[i]) + (ic[i] - bc[i])*xc);
+                }
             }
-        }
-        else
-        {
-            forAll(fc, i)
+            else
             {
-                y[fc[i]] += scale*(ic[i]*x[fc[i]] - bc[i]);
+                forAll(fc, i)
+                {
+                    yj[fc[i]] += scale*(ic[i]*xj[fc[i]] - bc[i]);
+                }
             }
         }
     }
+}
+
+
+Foam::labelList Foam::smoothingModel::smoothAll
+(
+    UPtrList<volScalarField>& psis,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    // One field after the other, each through the first field's storage,
+    // so that an operator cached on that field is reused for all of them
+    labelList nIter(psis.size(), Zero);
+    if (psis.empty())
+    {
+        return nIter;
+    }
+    volScalarField& carrier = psis[0];
+    for (label j = 1; j < psis.size(); ++j)
+    {
+        carrier.primitiveFieldRef().swap(psis[j].primitiveFieldRef());
+        carrier.correctBoundaryConditions();
+        nIter[j] = smooth(carrier, gammaf, tau);
+        carrier.primitiveFieldRef().swap(psis[j].primitiveFieldRef());
+        psis[j].correctBoundaryConditions();
+    }
+    carrier.correctBoundaryConditions();
+    nIter[0] = smooth(carrier, gammaf, tau);
+    return nIter;
 }
 
 

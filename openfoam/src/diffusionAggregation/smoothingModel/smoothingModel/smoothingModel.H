@@ -157,6 +157,17 @@ protected:
             const scalar scale
         ) const;
 
+        //- The same for several fields at once: each face's addressing and
+        //  coefficient is read once for all of them (fields on the same
+        //  mesh with the same patch types as the one M was built on)
+        void addFluxForm
+        (
+            const fvScalarMatrix& M,
+            const UPtrList<volScalarField>& psis,
+            UPtrList<scalarField>& ys,
+            const scalar scale
+        ) const;
+
         //- True if the Laplacian scheme has no explicit (non-orthogonal)
         //  correction, so its matrix does not depend on the field
         bool matrixIsLinear() const;
@@ -275,6 +286,17 @@ public:
         //  non-negative fields (negatives can then only come from the
         //  linear-solver tolerance)
         virtual bool monotone() const { return false; }
+
+        //- Diffuse several fields with the same diffusivity over tau;
+        //  returns each one's linear-solver iterations.  By default one
+        //  field after the other; the explicit integrators step them
+        //  together (one face loop per stage for all)
+        virtual labelList smoothAll
+        (
+            UPtrList<volScalarField>& psis,
+            const surfaceScalarField& gammaf,
+            const scalar tau
+        ) const;
 
         //- What the last smooth() chose and did (stages, reasons), for
         //  the run summary; nothing by default
