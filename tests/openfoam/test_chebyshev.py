@@ -163,3 +163,52 @@ def test_chebyshev_one_pass_equals_each_field_alone(tmp_path) -> None:
             fields[name, len(outputs)] = diffagg.read_field(case, "0", f"{name}.particles")
     assert np.array_equal(fields["alpha", 3], fields["alpha", 1])
     assert np.array_equal(fields["F", 3], fields["F", 1])
+
+
+LATTICE_SCENES = {
+    "walls": {"n": (12, 10, 8), "lengths": (0.012, 0.010, 0.008)},
+    "cyclic x": {
+        "n": (12, 10, 8),
+        "lengths": (0.012, 0.010, 0.008),
+        "patches": ("cyclic", "wall", "wall"),
+    },  # fmt: skip
+    "2D (empty z)": {"n": (16, 12, 1), "lengths": (0.016, 0.012, 0.001), "empty_axes": ("z",)},
+}
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+@pytest.mark.parametrize("scene", list(LATTICE_SCENES))
+def test_lattice_stencil_equals_ldu_face_loop(tmp_path, scene: str, nprocs: int) -> None:
+    """On box meshes (walls, a cyclic pair, 2D with empty patches; serial and each processor
+    piece of a 2-way split) chebyshev steps the internal faces with the constant-coefficient
+    lattice stencil; every field equals the LDU face loop's (stencil ldu) to round-off."""
+    kw = LATTICE_SCENES[scene]
+    case = tmp_path / "box"
+    diffagg.box_mesh(case, **kw)
+    hi = tuple(kw["lengths"])
+    p = random_particles(300, 0.0, hi, DP, seed=6)
+    if "empty_axes" in kw:
+        p["positions"][:, 2] = 0.0005
+    diffagg.write_cloud(case, **p)
+    out = {}
+    for stencil in ("auto", "ldu"):
+        diffagg.write_aggregate_dict(case, bandwidth=4, smoothing="chebyshev",
+                                     chebyshevCoeffs={"stencil": stencil})  # fmt: skip
+        summary = diffagg.run_aggregate(case, nprocs=nprocs)
+        out[stencil] = [diffagg.read_field(case, "0", name) for name in (ALPHA, U, F)]
+        out[stencil, "used"] = summary["smoothingChoice"]["stencil"]
+    assert out["auto", "used"] == "lattice" and out["ldu", "used"] == "ldu"
+    for lattice, ldu in zip(out["auto"], out["ldu"]):
+        assert np.abs(lattice - ldu).max() <= 1e-13 * np.abs(ldu).max()
+    for name, err in conservation(case, p).items():
+        assert err <= 1e-12, name
+
+
+def test_lattice_stencil_not_used_on_tets(tmp_path) -> None:
+    """A tet mesh is no lattice: the LDU face loop, named in the summary."""
+    case = tmp_path / "tet"
+    diffagg.tet_mesh(case, lengths=(0.01, 0.01, 0.01), cell_size=0.002)
+    p = random_particles(50, 0.002, 0.008, DP, seed=3)
+    diffagg.write_cloud(case, p["positions"], p["diameters"])
+    _, summary = _run(case, bandwidth=3)
+    assert summary["smoothingChoice"]["stencil"] == "ldu"

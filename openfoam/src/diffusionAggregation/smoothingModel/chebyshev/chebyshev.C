@@ -37,6 +37,8 @@ Foam::smoothingModels::chebyshev::chebyshev
     tolerance_(coeffs_.getOrDefault<scalar>("tolerance", 1e-3)),
     maxStages_(coeffs_.getOrDefault<label>("maxStages", 100000)),
     limit_(coeffs_.getOrDefault<bool>("limit", true)),
+    useLattice_(true),
+    stencil_(),
     nStagesUsed_(0),
     aUsed_(0),
     limited_(0)
@@ -51,6 +53,17 @@ Foam::smoothingModels::chebyshev::chebyshev
     {
         FatalIOErrorInFunction(coeffs_)
             << "maxStages must be >= 1, got " << maxStages_
+            << exit(FatalIOError);
+    }
+    const word stencil(coeffs_.getOrDefault<word>("stencil", "auto"));
+    if (stencil == "ldu")
+    {
+        useLattice_ = false;
+    }
+    else if (stencil != "auto")
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "stencil must be auto or ldu, got " << stencil
             << exit(FatalIOError);
     }
     if (!matrixIsLinear())
@@ -161,6 +174,13 @@ Foam::scalar Foam::smoothingModels::chebyshev::spectralWidth
 }
 
 
+void Foam::smoothingModels::chebyshev::clearCache() const
+{
+    smoothingModel::clearCache();
+    stencil_.clear();
+}
+
+
 Foam::label Foam::smoothingModels::chebyshev::nSteps() const
 {
     return nStagesUsed_;
@@ -174,6 +194,16 @@ void Foam::smoothingModels::chebyshev::describe(dictionary& dict) const
     dict.add("tauLambdaMaxHalf", aUsed_);
     dict.add("tolerance", tolerance_);
     dict.add("limitedMass", limited_);
+    // lattice only if every rank's piece is one (collective)
+    dict.add
+    (
+        "stencil",
+        word
+        (
+            returnReduce(stencil_.valid() && stencil_->valid(), andOp<bool>())
+          ? "lattice" : "ldu"
+        )
+    );
 }
 
 
@@ -252,9 +282,16 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
     List<scalar*> pp(nf);
     List<scalar*> lp(nf);
     List<scalar*> rp(nf);
+    // The lattice stencil of this matrix, detected once per diffusivity
+    // (its coefficients are the matrix's; clearCache() forgets it)
+    if (useLattice_ && !stencil_.valid())
+    {
+        stencil_.reset(new latticeStencil(mesh_, L));
+    }
+
     for (label k = 0; k < K; ++k)
     {
-        addFluxForm(L, psis, lapRefs, 1);
+        addFluxForm(L, psis, lapRefs, 1, stencil_.get());
 
         forAll(psis, j)
         {

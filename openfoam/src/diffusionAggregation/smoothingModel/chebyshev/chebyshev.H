@@ -73,6 +73,7 @@ Usage
         tolerance       1e-3;   // tail of the expansion left out
         maxStages       100000; // refuse more matrix products than this
         limit           true;   // conservative positivity limiter
+        stencil         auto;   // auto (lattice on box meshes) | ldu
     }
     \endverbatim
 
@@ -81,6 +82,7 @@ Usage
         tolerance | weight tail cut off (error <= 2 tol/(1 - tol)) | 1e-3
         maxStages | largest number of matrix products allowed  | 100000
         limit     | conservative positivity limiter            | true
+        stencil   | auto: constant-coefficient lattice stencil on box meshes (else the LDU face loop); ldu: always the face loop | auto
     \endtable
 
 SourceFiles
@@ -118,6 +120,13 @@ class chebyshev
 
         //- Conservative positivity limiter
         bool limit_;
+
+        //- Use the lattice stencil on box meshes (stencil auto) or always
+        //  the LDU face loop (stencil ldu)
+        bool useLattice_;
+
+        //- The lattice stencil of the cached matrix (null: not built yet)
+        mutable autoPtr<latticeStencil> stencil_;
 
         //- Matrix products of the last smooth() (0 before the first)
         mutable label nStagesUsed_;
@@ -184,6 +193,9 @@ public:
 
         //- Matrix products of the last smooth()
         virtual label nSteps() const;
+
+        //- Forget the cached operator and its stencil
+        virtual void clearCache() const;
 
         //- Diffuse psi over tau; returns 0 (no linear solves)
         virtual label smooth

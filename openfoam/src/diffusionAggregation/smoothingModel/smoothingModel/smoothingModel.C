@@ -269,7 +269,8 @@ void Foam::smoothingModel::addFluxForm
     const fvScalarMatrix& M,
     const UPtrList<volScalarField>& psis,
     UPtrList<scalarField>& ys,
-    const scalar scale
+    const scalar scale,
+    const latticeStencil* stencil
 ) const
 {
     const label nf = psis.size();
@@ -285,7 +286,11 @@ void Foam::smoothingModel::addFluxForm
         y[j] = ys[j].data();
     }
 
-    forAll(l, facei)
+    if (stencil && stencil->valid())
+    {
+        stencil->addFlux(x, y, scale);
+    }
+    else forAll(l, facei)
     {
         const label a = l[facei];
         const label b = u[facei];

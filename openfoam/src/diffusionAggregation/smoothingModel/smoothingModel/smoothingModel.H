@@ -64,6 +64,7 @@ SourceFiles
 #include "fvMatrices.H"
 #include "dictionary.H"
 #include "runTimeSelectionTables.H"
+#include "latticeStencil.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -160,12 +161,15 @@ protected:
         //- The same for several fields at once: each face's addressing and
         //  coefficient is read once for all of them (fields on the same
         //  mesh with the same patch types as the one M was built on)
+        //  With a valid lattice stencil its internal faces are stepped by
+        //  the stencil (no index arrays), the patches as before.
         void addFluxForm
         (
             const fvScalarMatrix& M,
             const UPtrList<volScalarField>& psis,
             UPtrList<scalarField>& ys,
-            const scalar scale
+            const scalar scale,
+            const latticeStencil* stencil = nullptr
         ) const;
 
         //- True if the Laplacian scheme has no explicit (non-orthogonal)

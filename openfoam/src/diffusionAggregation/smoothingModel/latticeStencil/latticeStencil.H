@@ -1,0 +1,107 @@
+/*---------------------------------------------------------------------------*\
+  =========                 |
+  \\      /  F ield         | diffagg: diffusion-based aggregation for CFD-DEM
+   \\    /   O peration     |
+    \\  /    A nd           |
+     \\/     M anipulation  |
+-------------------------------------------------------------------------------
+License
+    This file is part of diffagg, built on OpenFOAM (GPL-3.0-or-later).
+
+Class
+    Foam::latticeStencil
+
+Description
+    The internal-face part of a Laplacian matrix on a box mesh (a blockMesh
+    box or a processor piece of one) as a constant-coefficient 7-point
+    stencil: cell (i, j, k) is cell i + nx (j + ny k), its neighbours are at
+    the strides 1, nx, nx ny, and each direction has one coefficient.  No
+    index arrays are read; boundary faces (walls, processor and cyclic
+    patches) stay with the caller's patch loop and OpenFOAM's interface
+    updates.
+
+    Detected from the matrix itself: every internal face must be axis
+    aligned, join cells at its direction's stride, the faces of each
+    direction must be exactly the lattice's pairs (count and no repeats),
+    and the coefficients of each direction equal to 1e-12 relative (a
+    uniform diffusivity; a per-cell bandwidth gives the LDU loop).
+    Anything else: valid() is false and the caller keeps the LDU face loop.
+
+SourceFiles
+    latticeStencil.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef latticeStencil_H
+#define latticeStencil_H
+
+#include "fvMesh.H"
+#include "fvMatrices.H"
+#include "UPtrList.H"
+#include "labelVector.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+namespace Foam
+{
+
+/*---------------------------------------------------------------------------*\
+                       Class latticeStencil Declaration
+\*---------------------------------------------------------------------------*/
+
+class latticeStencil
+{
+    // Private Data
+
+        //- True if the matrix is a lattice stencil
+        bool valid_;
+
+        //- Cells per direction
+        labelVector n_;
+
+        //- Face coefficient per direction
+        vector c_;
+
+
+public:
+
+    // Constructors
+
+        //- Detect the stencil of the Laplacian matrix M on mesh
+        latticeStencil(const fvMesh& mesh, const fvScalarMatrix& M);
+
+        //- No copy construct
+        latticeStencil(const latticeStencil&) = delete;
+
+        //- No copy assignment
+        void operator=(const latticeStencil&) = delete;
+
+
+    // Member Functions
+
+        //- True if the matrix's internal faces are a lattice stencil
+        bool valid() const { return valid_; }
+
+        //- Cells per direction
+        const labelVector& n() const { return n_; }
+
+        //- For every field j: y_j += scale*(sum over internal faces of
+        //  coefficient*(difference)), in flux form (the sum is zero)
+        void addFlux
+        (
+            const List<const scalar*>& x,
+            const List<scalar*>& y,
+            const scalar scale
+        ) const;
+};
+
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+} // End namespace Foam
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+#endif
+
+// ************************************************************************* //
