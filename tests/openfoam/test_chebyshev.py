@@ -171,7 +171,7 @@ LATTICE_SCENES = {
         "n": (12, 10, 8),
         "lengths": (0.012, 0.010, 0.008),
         "patches": ("cyclic", "wall", "wall"),
-    },  # fmt: skip
+    },
     "2D (empty z)": {"n": (16, 12, 1), "lengths": (0.016, 0.012, 0.001), "empty_axes": ("z",)},
 }
 
