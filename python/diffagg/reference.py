@@ -14,7 +14,10 @@ Exact reference
     mirror images at walls -- the exact zero-flux solution, corners included -- and periodic
     images on cyclic axes); :func:`gaussian_density` (point values, same images);
     :func:`cell_average` (cell averages on any mesh by tetrahedral quadrature, see
-    :func:`read_poly_mesh` and :func:`cell_tets`).
+    :func:`read_poly_mesh` and :func:`cell_tets`); for scenes of 10^5-10^6 particles the same
+    sums with the particles' offsets inside their cells Chebyshev-interpolated
+    (:func:`separable_gaussian`, :func:`exact_box_reference`; on tets
+    :func:`exact_tet_reference`), exact to ~1e-6 relative.
 Competing methods
     :func:`pcm` / :func:`pcm_cartesian` (particle centroid method), :func:`kernel_method`
     (Xiao & Sun 2011: Gaussian cut at 3 sigma, normalised per particle), :func:`analytical_method`
@@ -45,15 +48,19 @@ __all__ = [
     "box_edges",
     "cell_average",
     "cell_tets",
+    "exact_box_reference",
+    "exact_tet_reference",
     "first_moment_seed",
     "fv_diffusion",
     "gaussian_cell_average",
     "gaussian_density",
+    "interpolation_order",
     "kernel_method",
     "l2_error",
     "pcm",
     "pcm_cartesian",
     "read_poly_mesh",
+    "separable_gaussian",
     "sphere_box_overlap",
     "to_cells",
     "two_grid_method",
@@ -294,6 +301,263 @@ def gaussian_density(
             prod *= _axis_density(y[sl, i], x[:, i], sigma, lo[i], hi[i], kinds[i])
         out[sl] = prod @ w
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# Exact reference on large boxes: the separable sum with Chebyshev-interpolated offsets
+# --------------------------------------------------------------------------------------------
+
+
+#: 1D interpolation tolerance of :func:`separable_gaussian` (relative to the largest fraction)
+REFERENCE_TOL = 1e-6
+
+
+def _axis_factor(x: Array, grid: Array, sigma: float, length: float, kind: str) -> Array:
+    """``(P, n)`` 1D factors of particles at ``x`` with wall images on ``[0, length]``:
+    ``kind`` ``"cells"``, the fractions of :func:`axis_fractions` (``grid``: the edges);
+    ``"points"``, the densities of :func:`gaussian_density`'s axis factor (``grid``: points)."""
+    if kind == "cells":
+        return axis_fractions(x, grid, sigma, "wall")
+    return _axis_density(np.asarray(grid, dtype=np.float64), np.asarray(x, dtype=np.float64),
+                         sigma, 0.0, length, "wall").T  # fmt: skip
+
+
+def _chebyshev_nodes(m: int) -> Array:
+    """Chebyshev points of the first kind on ``[0, 1]``."""
+    return (1 - np.cos((2 * np.arange(m) + 1) * np.pi / (2 * m))) / 2
+
+
+def _lagrange(s: Array, nodes: Array) -> Array:
+    """``(P, M)`` Lagrange basis polynomials of ``nodes`` at ``s``."""
+    out = np.ones((s.size, nodes.size))
+    for m in range(nodes.size):
+        for k in range(nodes.size):
+            if k != m:
+                out[:, m] *= (s - nodes[k]) / (nodes[m] - nodes[k])
+    return out
+
+
+def interpolation_order(sigma_over_h: float, tol: float = REFERENCE_TOL) -> int:
+    """Smallest number of Chebyshev nodes that interpolates a particle's 1D cell fractions,
+    as functions of its offset inside its cell, to ``tol`` of the largest fraction."""
+    edges = np.arange(-int(12 * sigma_over_h) - 2, int(12 * sigma_over_h) + 3, dtype=float)
+    s = np.linspace(0, 1, 201)
+
+    def frac(offset: Array) -> Array:
+        return np.diff(ndtr((edges[None, :] - offset[:, None]) / sigma_over_h), axis=1)
+
+    exact = frac(s)
+    for m in range(3, 17):
+        nodes = _chebyshev_nodes(m)
+        if np.abs(_lagrange(s, nodes) @ frac(nodes) - exact).max() <= tol * exact.max():
+            return m
+    return 16
+
+
+def separable_gaussian(
+    positions: npt.ArrayLike,
+    weights: npt.ArrayLike,
+    sigma: float,
+    lengths: Sequence[float],
+    bins: Sequence[int],
+    grids: Sequence[Array],
+    kind: str = "cells",
+    order: int | None = None,
+    group: int = 16,
+) -> Array:
+    """``sum_p w_pc g_x(x_p) g_y(y_p) g_z(z_p)`` on a Cartesian output grid, for a box with walls.
+
+    Parameters
+    ----------
+    positions
+        ``(P, 3)`` particle positions in ``[0, L]^3``.
+    weights
+        ``(P,)`` or ``(P, C)`` amounts.
+    sigma
+        Standard deviation of the Gaussian per axis.
+    lengths
+        Box size per axis (lowest corner at the origin).
+    bins
+        Interpolation bins per axis (particle offsets are interpolated inside these).
+    grids
+        Output grid per axis: cell edges (``kind="cells"``) or points (``"points"``).
+    kind
+        ``"cells"``: cell fractions (divide by the cell volume for a density); ``"points"``:
+        point densities.
+    order
+        Chebyshev nodes per bin; default from :func:`interpolation_order`.
+    group
+        z-bins contracted per matrix product (memory against speed).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(nx, ny, nz, C)``.
+    """
+    x = np.atleast_2d(np.asarray(positions, dtype=np.float64))
+    w = np.asarray(weights, dtype=np.float64)
+    w = np.broadcast_to(w[:, None] if w.ndim == 1 else w, (len(x), w.shape[1] if w.ndim > 1 else 1))
+    n_comp = w.shape[1]
+    lengths_a = np.asarray(lengths, dtype=np.float64)
+    nb = np.asarray(bins, dtype=int)
+    hb = lengths_a / nb
+    m = order if order is not None else interpolation_order(sigma / float(hb.min()))
+    nodes = _chebyshev_nodes(m)
+    host = np.clip((x // hb).astype(int), 0, nb - 1)
+    offset = np.clip(x / hb - host, 0.0, 1.0)
+    # G[a][m, h, j]: factor at output j of a particle at node m of bin h, along axis a
+    g_axes = []
+    for a in range(3):
+        pos = (np.arange(nb[a])[None, :] + nodes[:, None]) * hb[a]
+        g_axes.append(
+            _axis_factor(pos.ravel(), grids[a], sigma, float(lengths_a[a]), kind).reshape(
+                m, nb[a], -1
+            )
+        )
+    gx, gy, gz = g_axes
+    nx, ny, nz = gx.shape[2], gy.shape[2], gz.shape[2]
+    gy_t = gy.transpose(1, 0, 2).reshape(nb[1] * m, ny)  # ((hy, m2), j)
+    out = np.zeros((nz, nx * n_comp * ny))
+    order_p = np.lexsort((host[:, 1], host[:, 2]))
+    hz_sorted = host[order_p, 2]
+    slab = np.searchsorted(hz_sorted, np.arange(nb[2] + 1))
+    buf = np.zeros((group, m, nx * n_comp * ny))
+    for g0 in range(0, nb[2], group):
+        g1 = min(g0 + group, nb[2])
+        buf[:] = 0.0
+        for k in range(g0, g1):
+            idx = order_p[slab[k] : slab[k + 1]]
+            if idx.size == 0:
+                continue
+            lx, ly, lz = (_lagrange(offset[idx, a], nodes) for a in range(3))
+            # x factors interpolated from the nodes of each particle's x bin: (P, nx)
+            fx = np.einsum("pm,mpi->pi", lx, gx[:, host[idx, 0], :])
+            # B[p, m3, c, m2]
+            b = lz[:, :, None, None] * w[idx][:, None, :, None] * ly[:, None, None, :]
+            cols = host[idx, 1]
+            counts = np.bincount(cols, minlength=nb[1])
+            start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+            slot = np.arange(idx.size) - np.repeat(start, counts)
+            pmax = int(counts.max())
+            fp = np.zeros((nb[1], nx, pmax))
+            fp[cols, :, slot] = fx
+            bp = np.zeros((nb[1], pmax, m * n_comp * m))
+            bp[cols, slot] = b.reshape(idx.size, -1)
+            a1 = np.matmul(fp, bp)  # (hy, i, (m3 c m2))
+            a1 = (
+                a1.reshape(nb[1], nx, m, n_comp, m)
+                .transpose(1, 2, 3, 0, 4)
+                .reshape(nx * m * n_comp, nb[1] * m)
+            )
+            a2 = a1 @ gy_t  # ((i m3 c), j)
+            buf[k - g0] = a2.reshape(nx, m, n_comp * ny).transpose(1, 0, 2).reshape(m, -1)
+        gzk = gz[:, g0:g1, :].transpose(2, 1, 0).reshape(nz, (g1 - g0) * m)
+        out += gzk @ buf[: g1 - g0].reshape((g1 - g0) * m, -1)
+    return out.reshape(nz, nx, n_comp, ny).transpose(1, 3, 0, 2)
+
+
+def exact_box_reference(
+    positions: npt.ArrayLike, weights: npt.ArrayLike, bandwidth: float, n: int, length: float
+) -> Array:
+    """Exact cell-averaged Gaussian densities on an ``n^3`` box with walls, blockMesh order.
+
+    Parameters
+    ----------
+    positions
+        ``(P, 3)`` positions in ``[0, length]^3``.
+    weights
+        ``(P,)`` or ``(P, C)`` amounts.
+    bandwidth
+        ``b`` (m): variance ``b^2/2`` per axis.
+    n, length
+        Cells per axis and box size (m).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n^3, C)`` densities (amount per volume), cells numbered x fastest.
+    """
+    edges = np.linspace(0.0, length, n + 1)
+    field = separable_gaussian(
+        positions, weights, bandwidth / _SQRT2, [length] * 3, [n] * 3, [edges] * 3
+    )
+    n_comp = field.shape[3]
+    return field.transpose(3, 2, 1, 0).reshape(n_comp, -1).T / (length / n) ** 3
+
+
+def _tet_rule() -> tuple[Array, Array]:
+    """27-point collapsed-Gauss rule on the unit tetrahedron: barycentric ``(q, 4)``, weights."""
+    t, wt = np.polynomial.legendre.leggauss(3)
+    t, wt = (t + 1) / 2, wt / 2
+    u, v, w = (a.ravel() for a in np.meshgrid(t, t, t, indexing="ij"))
+    wu, wv, ww = (a.ravel() for a in np.meshgrid(wt, wt, wt, indexing="ij"))
+    weight = wu * wv * ww * u**2 * v * 6.0
+    # x = p0 + u (p1 - p0) + u v (p2 - p1) + u v w (p3 - p2)
+    bary = np.column_stack([1 - u, u * (1 - v), u * v * (1 - w), u * v * w])
+    return bary, weight
+
+
+def _tet_cells(case: Path) -> tuple[Array, npt.NDArray[np.int64]]:
+    """``(n_cells, 4, 3)`` vertices of the cells of an all-tetrahedron mesh."""
+    points, faces, owner, neighbour = read_poly_mesh(case)
+    tri = np.array([f[:3] for f in faces], dtype=np.int64)
+    n_cells = int(max(owner.max(), neighbour.max())) + 1
+    cell_of = np.concatenate([owner, neighbour])
+    face_of = np.concatenate([np.arange(len(owner)), np.arange(len(neighbour))])
+    order = np.argsort(cell_of, kind="stable")
+    cell_of, face_of = cell_of[order], face_of[order]
+    first = np.searchsorted(cell_of, np.arange(n_cells))
+    f0, f1 = tri[face_of[first]], tri[face_of[first + 1]]
+    # the fourth vertex: the one of the second face that the first face does not have
+    fresh = ~(f1[:, :, None] == f0[:, None, :]).any(axis=2)
+    extra = f1[np.arange(n_cells), fresh.argmax(axis=1)]
+    verts = np.column_stack([f0, extra])
+    return points[verts], verts
+
+
+def exact_tet_reference(
+    case: Path, positions: Array, weights: Array, bandwidth: float, length: float, d: float
+) -> tuple[Array, Array]:
+    """Cell averages of the exact Gaussian density on a tet mesh of the box ``[0, length]^3``.
+
+    Point densities on a grid of spacing ``d / 2`` (separable sum), cubic-spline interpolated
+    (mirror symmetric about the walls, where the exact field is even), integrated with a
+    27-point rule over each tetrahedron.
+
+    Returns
+    -------
+    averages, volumes
+        ``(n_cells,)`` and the cell volumes of the tetrahedra.
+    """
+    from scipy.ndimage import map_coordinates, spline_filter
+
+    n_grid = round(2 * length / d)
+    points = np.linspace(0.0, length, n_grid + 1)
+    n_bins = round(length / d)
+    dens = separable_gaussian(
+        positions, weights, bandwidth / _SQRT2, [length] * 3, [n_bins] * 3, [points] * 3, "points"
+    )[..., 0]
+    coeffs = spline_filter(dens, order=3, mode="mirror")
+    tets, _ = _tet_cells(case)
+    bary, weight = _tet_rule()
+    vol = (
+        np.abs(
+            np.einsum(
+                "ij,ij->i",
+                np.cross(tets[:, 1] - tets[:, 0], tets[:, 2] - tets[:, 0]),
+                tets[:, 3] - tets[:, 0],
+            )
+        )
+        / 6.0
+    )
+    avg = np.zeros(len(tets))
+    h = length / n_grid
+    for start in range(0, len(tets), 100_000):
+        t = tets[start : start + 100_000]
+        q = np.einsum("qv,cvd->cqd", bary, t).reshape(-1, 3) / h
+        vals = map_coordinates(coeffs, q.T, order=3, mode="mirror", prefilter=False)
+        avg[start : start + len(t)] = vals.reshape(len(t), -1) @ weight / weight.sum()
+    return avg, vol
 
 
 # --------------------------------------------------------------------------------------------

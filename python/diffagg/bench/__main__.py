@@ -1,0 +1,7 @@
+"""``python3 -m diffagg.bench``."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
