@@ -162,6 +162,8 @@ class Bench:
     def has(self, method: Method) -> bool:
         if method.kind != "utility":
             return True
+        if method.smoothing == "default":
+            return True
         ok = method.smoothing in self.smoothing_models and method.seeding in self.seeding_models
         if method.reuse and not self.reuse_ok:
             ok = False
@@ -231,6 +233,13 @@ class Bench:
         )
         if method.smoothing == "explicitEuler":
             row.explicit_steps = int(summary.get("nSteps", 0)) * (7 if all_fields else 1)
+        choice = summary.get("smoothingChoice", {})
+        if choice.get("model") == "chebyshev":
+            row.stages = int(choice.get("stages", 0))
+            row.stencil = str(choice.get("stencil", ""))
+            row.note = f"chebyshev {row.stages} products, {row.stencil} stencil"
+        elif choice:
+            row.note = f"{choice.get('model')}: {choice.get('reason', '')}"
         self._errors(row, scene, b, all_fields, *self._read_fields(scene, all_fields))
         self.rows.append(row)
         self.log(_row_line(row))
@@ -444,6 +453,16 @@ def _log_iterations(log: Path) -> int:
 def explicit_step_bytes_per_cell(faces_per_cell: float = HEX_FACES_PER_CELL) -> float:
     """Bytes moved per cell by one explicit Euler step (see the module notes)."""
     return 40 + 16 * faces_per_cell
+
+
+def chebyshev_stage_bytes_per_cell(
+    n_fields: int, faces_per_cell: float = HEX_FACES_PER_CELL, lattice: bool = False
+) -> float:
+    """Bytes moved per cell by one chebyshev stage of ``n_fields`` fields stepped together:
+    the face addressing and coefficient once (``16 f``; none with the lattice stencil), ``r``
+    once (8), and per field the face loop's values (x 8, lap 16) and the update (x, lap,
+    prev, result read and written: 64)."""
+    return (0 if lattice else 16 * faces_per_cell) + 8 + 88 * n_fields
 
 
 def pcg_dic_bytes_per_cell(faces_per_cell: float = HEX_FACES_PER_CELL) -> float:

@@ -38,11 +38,18 @@ class Method:
             return 0.0
         if self.smoothing == "richardson":
             return 1.5 * self.n_steps
-        if self.smoothing == "explicitEuler":
+        if self.smoothing in ("explicitEuler", "chebyshev", "default"):
             return 0.0
         return float(self.n_steps)
 
     def dictionary(self, bandwidth_rel: float, all_fields: bool, reuse_ok: bool) -> dict[str, Any]:
+        if self.smoothing == "default":
+            # what a user gets: no seeding, smoothing, scheme or solver entries at all
+            return {
+                "cloud": "particles",
+                "outputs": ["alpha", "U", "F"] if all_fields else ["alpha"],
+                "bandwidth": bandwidth_rel,
+            }
         entries: dict[str, Any] = {
             "cloud": "particles",
             "outputs": ["alpha", "U", "F"] if all_fields else ["alpha"],
@@ -56,7 +63,9 @@ class Method:
         }
         if self.seeding == "gaussianKernel":
             entries["gaussianKernelCoeffs"] = {"bandwidth": bandwidth_rel * D_P}
-        if self.smoothing != "none":
+        if self.smoothing == "chebyshev":
+            entries["chebyshevCoeffs"] = {}
+        elif self.smoothing != "none":
             entries[f"{self.smoothing}Coeffs"] = {"nSteps": self.n_steps}
         if self.reuse is not None and reuse_ok:
             entries["reuseMatrix"] = self.reuse
@@ -71,6 +80,13 @@ def gamg(tol: float) -> dict[str, Any]:
     return {"solver": "GAMG", "smoother": "GaussSeidel", "tolerance": tol, "relTol": 0}
 
 
+#: the configuration a user gets: the utility's defaults (firstMoment + smoothing auto)
+DEFAULT = Method("the default (firstMoment + auto)", "default", seeding="", smoothing="default")
+#: the super-time-stepping integrator alone (PCM seeding, as the baseline)
+CHEBYSHEV = Method("chebyshev, PCM seeding", "chebyshev", smoothing="chebyshev", n_steps=0)
+EXPLICIT = Method(
+    "explicitEuler N=auto (stable limit)", "explicitEuler", smoothing="explicitEuler", n_steps=0
+)
 BASELINE = Method("SediFoam-style: IE N=6, PCG/DIC 1e-10, reassembled", "baseline", reuse=False)
 
 
@@ -108,6 +124,8 @@ class Row:
     aggregation: float = math.nan
     iterations: int = 0
     explicit_steps: int = 0  # explicit Euler steps, all components
+    stages: int = 0  # chebyshev matrix products (each for all fields at once)
+    stencil: str = ""  # chebyshev: lattice or ldu
     rss_mb: float = math.nan
     err_alpha: float = math.nan
     err_momentum: float = math.nan
@@ -150,17 +168,15 @@ def _routes(bench: Bench, quick: bool) -> list[Method]:
             reuse=True,
         )
 
-    explicit = Method(
-        "explicitEuler N=auto (stable limit)",
-        "explicitEuler",
-        smoothing="explicitEuler",
-        n_steps=0,
-    )
+    explicit = EXPLICIT
     if quick:
-        routes = [BASELINE, ie(6, pcg(1e-4)), ie(6, pcg(1e-3)), ie(6, pcg(1e-2)), explicit]
+        routes = [BASELINE, DEFAULT, CHEBYSHEV, ie(6, pcg(1e-4)), ie(6, pcg(1e-3)), explicit]
     else:
         routes = [
             BASELINE,
+            DEFAULT,
+            CHEBYSHEV,
+            rich(6, pcg(1e-12), seeding="firstMoment"),
             ie(6, pcg(1e-10)),
             ie(6, pcg(1e-6), reuse=False),
             ie(6, pcg(1e-6)),

@@ -134,6 +134,8 @@ _MARKERS = {
     "kernel": ("X", "tab:brown"),
     "pipeline": ("h", "tab:olive"),
     "scipy": ("d", "tab:cyan"),
+    "chebyshev": ("p", "tab:gray"),
+    "default": ("*", "gold"),
 }
 
 

@@ -14,6 +14,9 @@ from ._config import EQUAL_ERROR, LOOSEST_TOLERANCE
 from .measure import Bench, snapshot_utility, stream_triad
 from .methods import (
     BASELINE,
+    CHEBYSHEV,
+    DEFAULT,
+    EXPLICIT,
     GAMG_ROUTE,
     Method,
     Row,
@@ -25,7 +28,7 @@ from .methods import (
 )
 from .report import _load, _machine_info
 from .scenes import Scene, build_box, build_tet
-from .targets import _targets, cost_model
+from .targets import _targets, cost_model, default_targets
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
@@ -65,6 +68,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     bench.probe(scenes["box32"])
     main_scene = scenes["box64"]
     big = scenes["box64"] if quick else scenes["box128"]
+    small = scenes["box32"]
 
     # 1. speed routes on eps + u + F at b = 6, the baseline first; pick the fastest route whose
     #    errors are all no larger than the baseline's
@@ -97,6 +101,25 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     fast = min(implicit, key=lambda mr: mr[1].smooth)[0] if implicit else best
     fast_solver, fast_reuse = fast.solver, fast.reuse
 
+    # the default configuration and the super-time-stepping integrator on every scene
+    by_label = {m.label: r for m, r in route_rows}
+    default_rows: dict[str, Row | None] = {
+        f"{main_scene.name} b=6": by_label.get(DEFAULT.label),
+        f"{main_scene.name} baseline": base_row,
+    }
+    default_rows[f"{small.name} b=6"] = bench.utility("default", small, DEFAULT, 6, True)
+    for b in (3, 12):
+        default_rows[f"{main_scene.name} b={b:g}"] = bench.utility(
+            "bandwidth", main_scene, DEFAULT, b, True
+        )
+        bench.utility("bandwidth", main_scene, CHEBYSHEV, b, True)
+    default_rows[f"{main_scene.name} explicit b=12"] = bench.utility(
+        "bandwidth", main_scene, EXPLICIT, 12, True
+    )
+    default_rows[f"{main_scene.name} eps"] = bench.utility(
+        "pipeline", main_scene, DEFAULT, 6, False
+    )
+
     # 2. every integrator, N = 1..64, eps only, solved tightly (the integrators, not the solver)
     sweep_reuse = True if bench.reuse_ok else None
     for m in _sweep(quick, pcg(1e-6), sweep_reuse) + _tolerance_rows(quick, sweep_reuse):
@@ -117,7 +140,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
     # 4. direct kernel summation: eps only, b = 3 and 6 on box32 (and b = 3 on box64 in full)
     kernel_rows: dict[tuple[str, float], Row] = {}
-    small = scenes["box32"]
     for scene, b in [(small, 3), (small, 6)] + ([] if quick else [(main_scene, 3)]):
         row = bench.utility("kernel", scene, kernel_method(b), b, False)
         if row is not None:
@@ -156,6 +178,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     else:
         big_rows["baseline"], big_rows["best"] = base_row, best_small
     big_rows["parallel"] = bench.utility("parallel", big, best, 6, True, nprocs=args.np)
+    if not quick:
+        default_rows[f"{big.name} b=6"] = bench.utility("routes", big, DEFAULT, 6, True)
+        default_rows[f"{big.name} baseline"] = big_rows["baseline"]
+    default_rows[f"{big.name} np"] = bench.utility(
+        "parallel", big, DEFAULT, 6, True, nprocs=args.np
+    )
 
     # 8. unstructured tet scene (full set)
     if not quick:
@@ -165,8 +193,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         bench.utility(
             "tet", tet, Method("PCM (no smoothing)", "PCM", smoothing="none", n_steps=0), 6, False
         )
-        bench.utility("tet", tet, BASELINE, 6, True)
+        default_rows["tet baseline"] = bench.utility("tet", tet, BASELINE, 6, True)
         bench.utility("tet", tet, best, 6, True)
+        default_rows["tet b=6"] = bench.utility("tet", tet, DEFAULT, 6, True)
 
     # 9. the Python runner
     overhead = bench.runner_overhead(main_scene, best, 1 if quick else 2)
@@ -217,7 +246,9 @@ def report_from_state(work: Path) -> dict[str, Any]:
     rows = st["bench"]["rows"]
     big = scenes["box64" if st["quick"] else "box128"]
     small = scenes["box32"]
-    targets = _targets(
+    targets = default_targets(
+        st["default_rows"], st["pipe"], st["stream"], scenes, big.name, st["quick"]
+    ) + _targets(
         SimpleNamespace(rows=rows),
         st["best"],
         st["base_row"],

@@ -10,8 +10,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ._config import EQUAL_ERROR, LOOSEST_TOLERANCE, _pct
-from .measure import explicit_step_bytes_per_cell, pcg_dic_bytes_per_cell
-from .methods import Row
+from .measure import (
+    chebyshev_stage_bytes_per_cell,
+    explicit_step_bytes_per_cell,
+    pcg_dic_bytes_per_cell,
+)
+from .methods import DEFAULT, Row
 
 if TYPE_CHECKING:
     from .measure import Bench
@@ -321,6 +325,166 @@ def _targets(
                 1.0,
                 False,
                 f"{row.scene}, {row.ranks} rank(s)",
+            )
+        )
+    return out
+
+
+def default_targets(
+    rows: dict[str, Row | None],
+    pipe: dict[bool, tuple[Row, Row | None]],
+    stream: dict[int, float],
+    scenes: dict[str, Scene],
+    big: str,
+    quick: bool,
+) -> list[Target]:
+    """The targets of the default configuration (what a user gets without any settings)."""
+    out: list[Target] = []
+    nan = math.nan
+
+    def get(key: str) -> Row | None:
+        return rows.get(key)
+
+    # 1. against the SediFoam-style baseline, eps + u + F, b = 6
+    main = "box64"
+    scenes_graded = [(main, 10.0)] + ([] if quick else [(big, 10.0), ("tet", 4.0)])
+    for name, limit in scenes_graded:
+        d, base = get(f"{name} b=6"), get(f"{name} baseline")
+        if d is None or base is None:
+            continue
+        ok = d.err_max <= base.err_max * (1 + EQUAL_ERROR)
+        out.append(
+            Target(
+                f"the default ≥ {limit:g}× less smoothing time than the SediFoam-style baseline "
+                "at ≤ its error (ε+u+F)",
+                f"{base.smooth:.2f} s → {d.smooth:.2f} s; error {_pct(base.err_max)} % → "
+                f"{_pct(d.err_max)} %" + ("" if ok else " (error higher)"),
+                base.smooth / d.smooth if ok else nan,
+                limit,
+                True,
+                f"{name}, b = 6, {d.note}",
+                f"baseline {base.iterations} PCG iterations in {base.solves:g} solves; default "
+                f"{d.stages} stages for all 7 fields"
+                + ("; the tets' smallest cells set λ_max" if name == "tet" else ""),
+            )
+        )
+    # 2. cost against b
+    d3, d12 = get(f"{main} b=3"), get(f"{main} b=12")
+    if d3 is not None and d12 is not None:
+        out.append(
+            Target(
+                "the default's cost ∝ b/Δx or flatter: time(b = 12)/time(b = 3) ≤ 4.5",
+                f"{d3.smooth:.2f} s ({d3.stages} stages) → {d12.smooth:.2f} s ({d12.stages} stages)",
+                d12.smooth / d3.smooth,
+                4.5,
+                False,
+                f"{main}, ε+u+F",
+                "stages ∝ sqrt(τ λ_max) ∝ b/Δx; fixed costs (assembly, λ_max, limiter, copies) "
+                "weigh more at b = 3",
+            )
+        )
+    ex = get(f"{main} explicit b=12")
+    if d12 is not None and ex is not None:
+        ok = d12.err_max <= ex.err_max * (1 + EQUAL_ERROR)
+        out.append(
+            Target(
+                "at b = 12 the default ≥ 3× faster than explicitEuler nSteps 0 at ≤ its error",
+                f"explicit {ex.smooth:.2f} s ({ex.explicit_steps // 7} steps), error "
+                f"{_pct(ex.err_max)} %; default {d12.smooth:.2f} s ({d12.stages} stages), "
+                f"error {_pct(d12.err_max)} %" + ("" if ok else " (error higher)"),
+                ex.smooth / d12.smooth if ok else nan,
+                3.0,
+                True,
+                f"{main}, ε+u+F, b = 12",
+                ""
+                if ok
+                else "the default's error is the expansion's (tolerance 1e-3), explicit "
+                "Euler's is the semi-discrete operator's alone",
+            )
+        )
+    # 3. bandwidth of the smoothing phase
+    for key in dict.fromkeys((f"{main} b=6", f"{big} b=6")):
+        d = get(key)
+        if d is None or not d.stages or not d.smooth > 0:
+            continue
+        lattice = d.stencil == "lattice"
+        faces = scenes[d.scene].faces_per_cell
+        bpc = chebyshev_stage_bytes_per_cell(7, faces, lattice)
+        before = 7 * chebyshev_stage_bytes_per_cell(1, faces, False)
+        gbs = bpc * d.cells * d.stages / d.smooth / 1e9
+        out.append(
+            Target(
+                "the default's smoothing phase ≥ 70 % of the STREAM-triad bandwidth (1 rank)",
+                f"{gbs:.2f} GB/s of {stream.get(1, nan):.2f} GB/s; {bpc:.0f} B/cell/stage for 7 "
+                f"fields in one pass ({d.stencil} stencil; {before:.0f} B one field after the "
+                f"other), {d.stages} stages",
+                gbs / stream.get(1, nan),
+                0.7,
+                True,
+                f"{d.scene}, {d.method}",
+                f"{1e9 * d.smooth / (d.cells * d.stages):.1f} ns per cell-stage (7 fields); the "
+                "smoothing time also holds assembly, λ_max, the limiter and 7 field copies",
+            )
+        )
+    # 4. two ranks
+    one, two = get(f"{big} b=6") or get(f"{main} b=6"), get(f"{big} np")
+    if one is not None and two is not None:
+        out.append(
+            Target(
+                f"{two.ranks} ranks ≥ 1.8× faster than 1 rank with the default (smoothing)",
+                f"smoothing {one.smooth:.2f} s → {two.smooth:.2f} s; utility total "
+                f"{one.total:.2f} s → {two.total:.2f} s",
+                one.smooth / two.smooth,
+                1.8,
+                True,
+                f"{two.scene}, b = 6, ε+u+F",
+                f"utility total speed-up {one.total / two.total:.2f}; " + _phases(two),
+            )
+        )
+    # 5. eps alone, whole run, against the hand-made pipeline
+    eps = get(f"{main} eps")
+    prow = pipe.get(False, (None, None))[0]
+    if eps is not None and prow is not None:
+        out.append(
+            Target(
+                "the default's ε-alone whole run ≤ 0.5 × the hand-made laplacianFoam pipeline",
+                f"utility {eps.wall:.2f} s, pipeline {prow.wall:.2f} s",
+                eps.wall / prow.wall,
+                0.5,
+                False,
+                f"{main}, b = 6",
+                _phases(eps),
+            )
+        )
+    # 6. safety: conservation and positivity of the default rows, against the baseline's
+    #    measured the same way (ASCII fields read back: eps u_s = alpha U carries the written
+    #    precision, ~1e-12 for eps + u + F)
+    pairs = [
+        (r, get(f"{r.scene} baseline"))
+        for r in rows.values()
+        if r is not None and r.method == DEFAULT.label and r.fields == "ε+u+F" and r.b == 6
+    ]
+    pairs = [(d, base) for d, base in pairs if base is not None]
+    eps_rows = [r for r in rows.values() if r is not None and r.method == DEFAULT.label]
+    if pairs:
+        ratio = max(d.conservation / max(base.conservation, 1e-300) for d, base in pairs)
+        neg = sum(r.negative_cells for r in eps_rows)
+        eps_only = [r.conservation for r in eps_rows if r.fields == "ε"]
+        out.append(
+            Target(
+                "the default conserves as well as the baseline (read back from the written "
+                "fields), no negative cells",
+                ", ".join(
+                    f"{d.scene}: {d.conservation:.1e} vs {base.conservation:.1e}"
+                    for d, base in pairs
+                )
+                + (f"; ε alone {max(eps_only):.1e}" if eps_only else "")
+                + f"; {neg} negative cells in {len(eps_rows)} rows",
+                ratio if neg == 0 else nan,
+                1.0,
+                False,
+                ", ".join(sorted({r.scene for r in eps_rows})),
+                "",
             )
         )
     return out
