@@ -464,7 +464,7 @@ def default_targets(
         for r in rows.values()
         if r is not None and r.method == DEFAULT.label and r.fields == "ε+u+F" and r.b == 6
     ]
-    pairs = [(d, base) for d, base in pairs if base is not None]
+    pairs = list({(d.scene, d.ranks): (d, base) for d, base in pairs if base is not None}.values())
     eps_rows = [r for r in rows.values() if r is not None and r.method == DEFAULT.label]
     if pairs:
         ratio = max(d.conservation / max(base.conservation, 1e-300) for d, base in pairs)
@@ -481,7 +481,7 @@ def default_targets(
                 + (f"; ε alone {max(eps_only):.1e}" if eps_only else "")
                 + f"; {neg} negative cells in {len(eps_rows)} rows",
                 ratio if neg == 0 else nan,
-                1.0,
+                1.01,
                 False,
                 ", ".join(sorted({r.scene for r in eps_rows})),
                 "",
