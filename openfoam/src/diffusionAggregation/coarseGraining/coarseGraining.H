@@ -48,10 +48,12 @@ Usage
     alphaMin         1e-12;         // U.<cloud> defined where eps_s > alphaMin
     packingLimit     0.64;          // reported: volume of eps_s above it
     seeding          firstMoment;   // centroid (PCM) | firstMoment | gaussianKernel
-    smoothing        richardson;    // none|implicitEuler|richardson|crankNicolson|explicitEuler
-    richardsonCoeffs { nSteps 6; }
+    smoothing        auto;          // auto|chebyshev|richardson|implicitEuler|
+                                    // crankNicolson|explicitEuler|none
+    autoCoeffs       { tolerance 1e-3; maxStages 400; }
     laplacian        "Gauss linear uncorrected";
     solver           { solver PCG; preconditioner DIC; tolerance 1e-12; relTol 0; }
+                                    // (auto's implicit fallback: 1e-6)
     \endverbatim
 
 SourceFiles
@@ -136,14 +138,24 @@ class coarseGraining
         //- Face diffusivity of the last aggregation
         autoPtr<surfaceScalarField> DfPtr_;
 
-        //- Work field with zero-flux boundaries
-        mutable autoPtr<volScalarField> workPtr_;
+        //- Work fields with zero-flux boundaries (one per field smoothed
+        //  together)
+        mutable PtrList<volScalarField> work_;
 
 
     // Private Member Functions
 
-        //- The work field
-        volScalarField& work() const;
+        //- The i-th work field
+        volScalarField& work(const label i) const;
+
+        //- Smooth these internal fields together (one integrator call:
+        //  the explicit integrators step all of them in one pass);
+        //  returns each one's linear-solver iterations
+        labelList smoothTogether
+        (
+            UPtrList<scalarField>& fields,
+            const surfaceScalarField& Df
+        ) const;
 
         //- Statistics of a smoothed scalar density into the summary
         void report

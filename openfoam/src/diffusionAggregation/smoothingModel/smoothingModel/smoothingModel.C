@@ -256,41 +256,112 @@ void Foam::smoothingModel::addFluxForm
     const scalar scale
 ) const
 {
-    const scalarField& x = psi.primitiveField();
+    UPtrList<volScalarField> psis(1);
+    psis.set(0, const_cast<volScalarField*>(&psi));
+    UPtrList<scalarField> ys(1);
+    ys.set(0, &y);
+    addFluxForm(M, psis, ys, scale);
+}
+
+
+void Foam::smoothingModel::addFluxForm
+(
+    const fvScalarMatrix& M,
+    const UPtrList<volScalarField>& psis,
+    UPtrList<scalarField>& ys,
+    const scalar scale,
+    const latticeStencil* stencil
+) const
+{
+    const label nf = psis.size();
     const labelUList& l = M.lduAddr().lowerAddr();
     const labelUList& u = M.lduAddr().upperAddr();
     const scalarField& upper = M.upper();
 
-    forAll(l, facei)
+    List<const scalar*> x(nf);
+    List<scalar*> y(nf);
+    forAll(psis, j)
     {
-        const scalar flux = scale*upper[facei]*(x[u[facei]] - x[l[facei]]);
-        y[l[facei]] += flux;
-        y[u[facei]] -= flux;
+        x[j] = psis[j].primitiveField().cdata();
+        y[j] = ys[j].data();
     }
-    forAll(psi.boundaryField(), patchi)
+
+    if (stencil && stencil->valid())
     {
-        const fvPatchScalarField& pf = psi.boundaryField()[patchi];
+        stencil->addFlux(x, y, scale);
+    }
+    else forAll(l, facei)
+    {
+        const label a = l[facei];
+        const label b = u[facei];
+        const scalar c = scale*upper[facei];
+        for (label j = 0; j < nf; ++j)
+        {
+            const scalar flux = c*(x[j][b] - x[j][a]);
+            y[j][a] += flux;
+            y[j][b] -= flux;
+        }
+    }
+
+    forAll(mesh_.boundary(), patchi)
+    {
         const labelUList& fc = mesh_.boundary()[patchi].faceCells();
         const scalarField& ic = M.internalCoeffs()[patchi];
         const scalarField& bc = M.boundaryCoeffs()[patchi];
-        if (pf.coupled())
+        forAll(psis, j)
         {
-            // ic*x - bc*x_neighbour, with ic = bc for a Laplacian
-            const scalarField xn(pf.patchNeighbourField());
-            forAll(fc, i)
+            const fvPatchScalarField& pf = psis[j].boundaryField()[patchi];
+            const scalar* xj = x[j];
+            scalar* yj = y[j];
+            if (pf.coupled())
             {
-                const scalar xc = x[fc[i]];
-                y[fc[i]] += scale*(bc[i]*(xc - xn[i]) + (ic[i] - bc[i])*xc);
+                // ic*x - bc*x_neighbour, with ic = bc for a Laplacian
+                const scalarField xn(pf.patchNeighbourField());
+                forAll(fc, i)
+                {
+                    const scalar xc = xj[fc[i]];
+                    yj[fc[i]] +=
+                        scale*(bc[i]*(xc - xn[i]) + (ic[i] - bc[i])*xc);
+                }
             }
-        }
-        else
-        {
-            forAll(fc, i)
+            else
             {
-                y[fc[i]] += scale*(ic[i]*x[fc[i]] - bc[i]);
+                forAll(fc, i)
+                {
+                    yj[fc[i]] += scale*(ic[i]*xj[fc[i]] - bc[i]);
+                }
             }
         }
     }
+}
+
+
+Foam::labelList Foam::smoothingModel::smoothAll
+(
+    UPtrList<volScalarField>& psis,
+    const surfaceScalarField& gammaf,
+    const scalar tau
+) const
+{
+    // One field after the other, each through the first field's storage,
+    // so that an operator cached on that field is reused for all of them
+    labelList nIter(psis.size(), Zero);
+    if (psis.empty())
+    {
+        return nIter;
+    }
+    volScalarField& carrier = psis[0];
+    for (label j = 1; j < psis.size(); ++j)
+    {
+        carrier.primitiveFieldRef().swap(psis[j].primitiveFieldRef());
+        carrier.correctBoundaryConditions();
+        nIter[j] = smooth(carrier, gammaf, tau);
+        carrier.primitiveFieldRef().swap(psis[j].primitiveFieldRef());
+        psis[j].correctBoundaryConditions();
+    }
+    carrier.correctBoundaryConditions();
+    nIter[0] = smooth(carrier, gammaf, tau);
+    return nIter;
 }
 
 
@@ -406,8 +477,16 @@ Foam::scalar Foam::smoothingModel::explicitStepLimit
 ) const
 {
     tmp<fvScalarMatrix> tL(fvmLaplacian(gammaf, psi));
-    const fvScalarMatrix& L = tL();
+    return gMin(mesh_.V().field()/max(faceCoeffSum(tL(), psi), VSMALL));
+}
 
+
+Foam::scalarField Foam::smoothingModel::faceCoeffSum
+(
+    const fvScalarMatrix& L,
+    const volScalarField& psi
+) const
+{
     scalarField coeffSum(mesh_.nCells(), Zero);
 
     const labelUList& own = mesh_.owner();
@@ -430,8 +509,17 @@ Foam::scalar Foam::smoothingModel::explicitStepLimit
             }
         }
     }
+    return coeffSum;
+}
 
-    return gMin(mesh_.V().field()/max(coeffSum, VSMALL));
+
+Foam::scalar Foam::smoothingModel::gershgorinBound
+(
+    const fvScalarMatrix& L,
+    const volScalarField& psi
+) const
+{
+    return 2*gMax(faceCoeffSum(L, psi)/mesh_.V().field());
 }
 
 

@@ -25,8 +25,9 @@ Description
 Usage
     In system/diffusionAggregateDict:
     \verbatim
-    smoothing       implicitEuler;      // none | implicitEuler |
-                                        // crankNicolson | explicitEuler
+    smoothing       auto;               // auto | none | implicitEuler |
+                                        // crankNicolson | explicitEuler |
+                                        // richardson | chebyshev
     implicitEulerCoeffs { nSteps 8; }
     laplacian       "Gauss linear uncorrected";
     solver
@@ -41,7 +42,7 @@ Usage
     Keys:
     \table
         Property     | Description                          | Default
-        smoothing    | model name                           | implicitEuler
+        smoothing    | model name                           | auto
         laplacian    | Laplacian scheme (Gauss interp snGrad) | Gauss linear uncorrected
         solver       | linear-solver dictionary (fvSolution syntax) | PCG/DIC 1e-12
         reuseMatrix  | assemble the operator once per diffusivity | true
@@ -63,6 +64,7 @@ SourceFiles
 #include "fvMatrices.H"
 #include "dictionary.H"
 #include "runTimeSelectionTables.H"
+#include "latticeStencil.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -156,6 +158,20 @@ protected:
             const scalar scale
         ) const;
 
+        //- The same for several fields at once: each face's addressing and
+        //  coefficient is read once for all of them (fields on the same
+        //  mesh with the same patch types as the one M was built on)
+        //  With a valid lattice stencil its internal faces are stepped by
+        //  the stencil (no index arrays), the patches as before.
+        void addFluxForm
+        (
+            const fvScalarMatrix& M,
+            const UPtrList<volScalarField>& psis,
+            UPtrList<scalarField>& ys,
+            const scalar scale,
+            const latticeStencil* stencil = nullptr
+        ) const;
+
         //- True if the Laplacian scheme has no explicit (non-orthogonal)
         //  correction, so its matrix does not depend on the field
         bool matrixIsLinear() const;
@@ -194,6 +210,22 @@ protected:
         (
             const surfaceScalarField& gammaf,
             volScalarField& psi
+        ) const;
+
+        //- Per cell, the sum of the magnitudes of the Laplacian matrix L's
+        //  face coefficients (coupled patches included)
+        scalarField faceCoeffSum
+        (
+            const fvScalarMatrix& L,
+            const volScalarField& psi
+        ) const;
+
+        //- Gershgorin bound of the spectral radius of V^-1 L:
+        //  2 max over cells (over all ranks) of faceCoeffSum/V
+        scalar gershgorinBound
+        (
+            const fvScalarMatrix& L,
+            const volScalarField& psi
         ) const;
 
 
@@ -259,8 +291,23 @@ public:
         //  linear-solver tolerance)
         virtual bool monotone() const { return false; }
 
+        //- Diffuse several fields with the same diffusivity over tau;
+        //  returns each one's linear-solver iterations.  By default one
+        //  field after the other; the explicit integrators step them
+        //  together (one face loop per stage for all)
+        virtual labelList smoothAll
+        (
+            UPtrList<volScalarField>& psis,
+            const surfaceScalarField& gammaf,
+            const scalar tau
+        ) const;
+
+        //- What the last smooth() chose and did (stages, reasons), for
+        //  the run summary; nothing by default
+        virtual void describe(dictionary&) const {}
+
         //- Forget the cached operator (the diffusivity changed)
-        void clearCache() const
+        virtual void clearCache() const
         {
             matrices_.clear();
             matrixRDeltaT_.clear();
