@@ -43,6 +43,18 @@ SCENE = [
     "--precision",
     "17",
 ]
+# The same bed with gaps between the particles (lattice 1.4 d_p in a taller box: no contact in
+# the 20 steps), for the comparison with stock DPMFoam. OpenFOAM's PairCollision orders the two
+# parcels of a contact inside one cell by their memory addresses ("compare pointers, arbitrary
+# order", PairCollision.C), so with contacts the summation order of the contact forces, and with
+# it the last bits of every result, follows the heap layout of the process: measured, U.air of
+# diffusionDPMFoam with smoothing none then differs from stock DPMFoam at 1e-14 for some lengths
+# of the case path (the library's extra code shifts the parcels' addresses). Without contacts
+# the order does not matter and every file must be the stock solver's, byte for byte.
+SCENE_NO_CONTACT = [
+    {"0.99": "1.4", "24": "36"}.get(v, v) if k in ("--spacing", "--height") else v
+    for k, v in zip(["", *SCENE[:-1]], SCENE)
+]
 TIMES = ["0.001", "0.002"]
 NUM = r"([-+0-9.eE]+)"
 
@@ -64,9 +76,15 @@ def _sh(cmd: list[str], cwd: Path, log: str) -> None:
     assert r.returncode == 0, f"{' '.join(cmd)} failed, see {cwd / log}"
 
 
-def _make(run: Path, smoothing: str, nprocs: int = 1, solver: str = "diffusionDPMFoam") -> Path:
+def _make(
+    run: Path,
+    smoothing: str,
+    nprocs: int = 1,
+    solver: str = "diffusionDPMFoam",
+    scene: list[str] = SCENE,
+) -> Path:
     subprocess.run(
-        [sys.executable, str(CASE / "makeRun.py"), str(run), "--smoothing", smoothing, *SCENE],
+        [sys.executable, str(CASE / "makeRun.py"), str(run), "--smoothing", smoothing, *scene],
         check=True,
     )
     _sh(["blockMesh"], run, "log.blockMesh")
@@ -138,9 +156,13 @@ def _volumes(run: Path, time: str) -> tuple[float, float]:
 def test_smoothing_none_is_stock_dpmfoam(tmp_path: Path) -> None:
     if shutil.which("DPMFoam", path=_env()["PATH"]) is None:
         pytest.fail("Debian's DPMFoam is not installed")
-    ours = _make(tmp_path / "ours", "none")
-    stock = _make(tmp_path / "stock", "none", solver="DPMFoam")
+    ours = _make(tmp_path / "ours", "none", scene=SCENE_NO_CONTACT)
+    stock = _make(tmp_path / "stock", "none", solver="DPMFoam", scene=SCENE_NO_CONTACT)
     assert "move-collide subCycles" in (stock / "log.DPMFoam").read_text()
+    # The premise: no parcel-parcel contact (whose force order would follow parcel addresses)
+    for t in TIMES:
+        records = (stock / t / "lagrangian/kinematicCloud/collisionRecordsPairOrigIdOfOther")
+        assert re.search(r"\b[1-9]\d*\(", records.read_text()) is None, f"{t}: parcels in contact"
     for t in TIMES:
         files = sorted(p.relative_to(stock / t) for p in (stock / t).rglob("*") if p.is_file())
         assert files, t
