@@ -80,6 +80,13 @@ def main() -> None:
     ap.add_argument("--dx", type=float, default=1.0, help="cell size / d_p")
     ap.add_argument("--smoothing", default="richardson")
     ap.add_argument("--bandwidth", type=float, default=6.0, help="b / d_p of the diffusion")
+    ap.add_argument(
+        "--interpolation",
+        choices=("weighted", "plain", "off"),
+        default="weighted",
+        help="carrier fields the cloud samples: smoothed, velocity S(alpha U)/S(alpha) "
+        "(weighted) or S(U) (plain); off: raw (aggregation only)",
+    )
     ap.add_argument("--end", type=float, default=2.0, help="endTime [s]")
     ap.add_argument("--deltaT", type=float, default=1e-4)
     ap.add_argument("--write", type=float, default=0.05, help="writeInterval [s]")
@@ -117,6 +124,10 @@ def main() -> None:
         f"bandwidth       {a.bandwidth:g};              // b = {a.bandwidth:g} d_p",
         1,
     )
+    if a.interpolation == "off":
+        text = text.replace("smooth          true;", "smooth          false;", 1)
+    else:
+        text = text.replace("velocity        weighted;", f"velocity        {a.interpolation};", 1)
     agg.write_text(text)
 
     cd = run / "system/controlDict"
@@ -139,6 +150,7 @@ def main() -> None:
 
     (run / "system/README").write_text(
         f"made by makeRun.py --dx {a.dx} --smoothing {a.smoothing} --bandwidth {a.bandwidth:g} "
+        f"--interpolation {a.interpolation} "
         f"--end {a.end} "
         f"--deltaT {a.deltaT} --n {len(p)}\n"
     )

@@ -1,5 +1,6 @@
 """diffusionDPMFoam: stock DPMFoam bit for bit with smoothing none; conservation of the
-smoothed coupling fields every step, serial and on 2 ranks.
+smoothed coupling fields every step, serial and on 2 ranks; with the carrier interpolation
+(the cloud samples smoothed fluid fields), the power balance of the coupled forces.
 
 References are independent of the code under test: Debian's own DPMFoam binary for the
 bit-for-bit comparison, and for conservation the particle volumes computed here from the
@@ -64,11 +65,41 @@ def _sh(cmd: list[str], cwd: Path, log: str) -> None:
     assert r.returncode == 0, f"{' '.join(cmd)} failed, see {cwd / log}"
 
 
-def _make(run: Path, smoothing: str, nprocs: int = 1, solver: str = "diffusionDPMFoam") -> Path:
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text()
+    assert old in text, (path, old)
+    path.write_text(text.replace(old, new, 1))
+
+
+def _linear(run: Path) -> None:
+    """The cloud samples U.air at the host cell; the smoother solves to round-off."""
+    _edit(run / "constant/kinematicCloudProperties", "U.air           cellPoint;", "U.air cell;")
+    _edit(run / "constant/diffusionAggregateDict", "tolerance       1e-4;", "tolerance 1e-15;")
+
+
+def _make(
+    run: Path,
+    smoothing: str,
+    nprocs: int = 1,
+    solver: str = "diffusionDPMFoam",
+    interpolation: str = "weighted",
+    edit=None,
+) -> Path:
     subprocess.run(
-        [sys.executable, str(CASE / "makeRun.py"), str(run), "--smoothing", smoothing, *SCENE],
+        [
+            sys.executable,
+            str(CASE / "makeRun.py"),
+            str(run),
+            "--smoothing",
+            smoothing,
+            "--interpolation",
+            interpolation,
+            *SCENE,
+        ],
         check=True,
     )
+    if edit is not None:
+        edit(run)
     _sh(["blockMesh"], run, "log.blockMesh")
     if nprocs > 1:
         _sh(["decomposePar"], run, "log.decomposePar")
@@ -106,7 +137,11 @@ def _log(run: Path) -> dict[str, np.ndarray]:
         text,
     )
     sp = re.findall(rf"aggregation Sp: particleSum {NUM} cellSum {NUM} relError {NUM}", text)
-    return {k: np.array(v, dtype=float) for k, v in (("theta", theta), ("Su", su), ("Sp", sp))}
+    power = re.findall(rf"power balance: particles {NUM} fluid {NUM} relDifference {NUM}", text)
+    return {
+        k: np.array(v, dtype=float)
+        for k, v in (("theta", theta), ("Su", su), ("Sp", sp), ("power", power))
+    }
 
 
 def _internal(path: Path) -> np.ndarray:
@@ -180,3 +215,104 @@ def test_two_ranks_agree_with_serial(tmp_path: Path) -> None:
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-9 * np.abs(a).max())
     # Conservation holds equally well on 2 ranks
     assert par["theta"][1:, 3].max() <= 1e-10 and par["Su"][:, 6].max() <= 1e-10
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_power_balance_with_a_linear_smoother(tmp_path: Path, nprocs: int) -> None:
+    """sum_p f_p.u~(x_p) = -sum_c F_c.U_c V_c every step: u~ = S(U) sampled at the host cell,
+    F the smoothed force, S implicit Euler (self-adjoint); on 2 ranks as on 1."""
+    run = _make(tmp_path / "run", "implicitEuler", nprocs, interpolation="plain", edit=_linear)
+    assert "velocity S(U)" in (run / "log.diffusionDPMFoam").read_text()
+    power = _log(run)["power"]
+    assert len(power) == NSTEPS
+    # The drag does work from step 2 on (step 1 injects the parcels into still air)
+    assert (np.abs(power[1:, 0]) > 1e-3).all()
+    assert power[:, 2].max() <= 1e-10
+    np.testing.assert_allclose(power[:, 1], power[:, 0], rtol=1e-10, atol=0)
+
+
+def test_power_balance_two_ranks_agree_with_serial(tmp_path: Path) -> None:
+    def tight(run: Path) -> None:
+        # Step 1 injects into still air (no work); step 2 sees step 1's fluid, which
+        # agrees between 1 and 2 ranks only to the fluid solvers' tolerance
+        _linear(run)
+        fv = run / "system/fvSolution"
+        fv.write_text(
+            re.sub(r"relTol\s+[0-9.e-]+;", "relTol 0;", fv.read_text()).replace(
+                "tolerance       1e-0", "tolerance       1e-1"
+            )
+        )
+
+    serial = _log(_make(tmp_path / "s", "implicitEuler", interpolation="plain", edit=tight))
+    par = _log(_make(tmp_path / "p", "implicitEuler", 2, interpolation="plain", edit=tight))
+    np.testing.assert_allclose(par["power"][1, :2], serial["power"][1, :2], rtol=1e-9)
+
+
+def test_weighted_velocity_is_what_the_cloud_samples(tmp_path: Path) -> None:
+    """u~ = S(alpha U)/S(alpha) differs from S(U) where alpha varies: the power the
+    parcels receive differs from the plain run's in the first step with work, the
+    fluid's side follows (same step, same fluid)."""
+    plain = _log(_make(tmp_path / "p", "implicitEuler", interpolation="plain", edit=_linear))
+    weighted = _log(_make(tmp_path / "w", "implicitEuler", edit=_linear))
+    off = _log(_make(tmp_path / "o", "implicitEuler", interpolation="off", edit=_linear))
+    assert weighted["power"][1, 0] != plain["power"][1, 0]
+    # Weighted is not the adjoint of the aggregation: its balance is not exact
+    assert weighted["power"][1:, 2].max() > 1e-8
+    # Aggregation only: the parcels feel the raw velocity (the half coupling)
+    assert off["power"][1:, 2].max() > 1e-8
+
+
+def test_interpolation_smooth_false_is_aggregation_only(tmp_path: Path) -> None:
+    """smooth false writes the same bytes as a dictionary without interpolation."""
+
+    def drop(run: Path) -> None:
+        agg = run / "constant/diffusionAggregateDict"
+        text = agg.read_text()
+        start = text.index("interpolation\n{")
+        agg.write_text(text[:start] + text[text.index("}", start) + 1 :])
+
+    off = _make(tmp_path / "off", "implicitEuler", interpolation="off")
+    absent = _make(tmp_path / "absent", "implicitEuler", edit=drop)
+    assert "interpolation\n{" not in (absent / "constant/diffusionAggregateDict").read_text()
+    for t in TIMES:
+        files = sorted(p.relative_to(off / t) for p in (off / t).rglob("*") if p.is_file())
+        assert "U.air" in map(str, files)
+        for f in files:
+            assert (absent / t / f).read_bytes() == (off / t / f).read_bytes(), f"{t}/{f}"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ("velocity        weighted;", "scheme cell;", "Unknown key 'scheme' in interpolation"),
+        ("velocity        weighted;", "velocity mean;", "velocity must be weighted or plain"),
+        ("(U.air alpha.air)", "(U.air nosuch)", "Cannot interpolate nosuch"),
+    ],
+)
+def test_bad_interpolation_keys_are_refused(
+    tmp_path: Path, old: str, new: str, message: str
+) -> None:
+    run = tmp_path / "run"
+    subprocess.run(
+        [
+            sys.executable,
+            str(CASE / "makeRun.py"),
+            str(run),
+            "--smoothing",
+            "implicitEuler",
+            *SCENE,
+        ],
+        check=True,
+    )
+    _edit(run / "constant/diffusionAggregateDict", old, new)
+    _sh(["blockMesh"], run, "log.blockMesh")
+    r = subprocess.run(
+        ["diffusionDPMFoam"], cwd=run, capture_output=True, text=True, env=_env(), check=False
+    )
+    out = r.stdout + r.stderr
+    assert r.returncode != 0
+    assert message in out and "diffusionAggregateDict" in out
+    if "Unknown key" in message:
+        assert "(fields smooth velocity)" in out
+    written = [p.name for p in run.iterdir() if re.fullmatch(r"[0-9.e-]+", p.name)]
+    assert written == ["0"], written

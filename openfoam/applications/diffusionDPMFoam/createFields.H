@@ -169,6 +169,10 @@ Info<< "Coupling aggregation: smoothing "
     << aggregation.smoothing().type()
     << (smoothCoupling ? "" : " (PCM, stock DPMFoam)") << nl << endl;
 
+// Interpolation: the carrier fields the cloud samples, smoothed alike
+// before it evolves (sub-dictionary interpolation; absent: the raw fields)
+carrierInterpolation carrier(diffusionAggregateDict, aggregation, Uc, alphac);
+
 // Face diffusivity, updated every coupling step
 surfaceScalarField Df
 (
@@ -190,6 +194,9 @@ clockTime couplingClock;
 scalar couplingTime = 0;
 scalar totalCouplingTime = 0;
 scalar totalStepTime = 0;
+clockTime interpolationClock;
+scalar interpolationTime = 0;
+scalar totalInterpolationTime = 0;
 clockTime stepClock;
 
 // Number of parcels (all ranks) at the last aggregation

@@ -43,6 +43,13 @@ Description
     field is smoothed conservatively (sum over cells of the smoothed field
     times V = sum over particles), and each step logs these sums.
 
+    With an interpolation sub-dictionary (Foam::carrierInterpolation) the
+    other direction is smoothed alike: before the cloud evolves, the carrier
+    fields it samples (U, alpha of the carrier by default) are replaced by
+    copies smoothed with the same model, bandwidth and face diffusivity, the
+    velocity as S(alpha U)/S(alpha) (velocity weighted) or S(U) (plain);
+    the originals are put back for the fluid solve.
+
 Usage
     constant/diffusionAggregateDict (the keys of Foam::coarseGraining):
     \verbatim
@@ -52,6 +59,12 @@ Usage
     smoothing        implicitEuler;  // none (stock DPMFoam) | implicitEuler
                                      // | crankNicolson | explicitEuler
     implicitEulerCoeffs { nSteps 8; }
+    interpolation                    // optional: smooth what the cloud samples
+    {
+        fields      (U.air alpha.air);
+        smooth      true;
+        velocity    weighted;        // weighted | plain
+    }
     \endverbatim
 
     Log, every step (for tests and post-processing):
@@ -60,7 +73,10 @@ Usage
         max .. clipped .. iterations ..
     aggregation Su: particleSum (..) cellSum (..) relError .. iterations ..
     aggregation Sp: particleSum .. cellSum .. relError ..
+    power balance: particles .. fluid .. relDifference ..
     aggregation time: .. s of step .. s
+    interpolation: fields (..) iterations ..     (with interpolation)
+    interpolation time: .. s of step .. s
     \endverbatim
 
 \*---------------------------------------------------------------------------*/
@@ -70,6 +86,7 @@ Usage
 #include "PhaseIncompressibleTurbulenceModel.H"
 #include "pimpleControl.H"
 #include "coarseGraining.H"
+#include "carrierInterpolation.H"
 #include "clockTime.H"
 #include "OStringStream.H"
 
@@ -145,7 +162,25 @@ int main(int argc, char *argv[])
         muc = rhoc*continuousPhaseTransport.nu();
 
         Info<< "Evolving " << kinematicCloud.name() << endl;
-        kinematicCloud.evolve();
+        if (carrier.active())
+        {
+            // The cloud samples smoothed copies; the fluid keeps its own
+            interpolationClock.timeIncrement();
+            const label nIter = carrier.smooth(Df);
+            interpolationTime = interpolationClock.timeIncrement();
+
+            kinematicCloud.evolve();
+
+            interpolationClock.timeIncrement();
+            carrier.restore();
+            interpolationTime += interpolationClock.timeIncrement();
+            Info<< "interpolation: fields " << flatOutput(carrier.fields())
+                << " iterations " << nIter << endl;
+        }
+        else
+        {
+            kinematicCloud.evolve();
+        }
 
         // Update continuous phase volume fraction field
         #include "updateAlphac.H"
@@ -197,6 +232,12 @@ int main(int argc, char *argv[])
             totalStepTime += stepTime;
             Info<< "aggregation time: " << couplingTime
                 << " s of step " << stepTime << " s" << endl;
+            if (carrier.active())
+            {
+                totalInterpolationTime += interpolationTime;
+                Info<< "interpolation time: " << interpolationTime
+                    << " s of step " << stepTime << " s" << endl;
+            }
         }
 
         runTime.printExecutionTime(Info);
@@ -206,6 +247,13 @@ int main(int argc, char *argv[])
         << " s of " << totalStepTime << " s ("
         << 100*totalCouplingTime/max(totalStepTime, VSMALL) << " %)" << nl
         << endl;
+    if (carrier.active())
+    {
+        Info<< "interpolation total time: " << totalInterpolationTime
+            << " s of " << totalStepTime << " s ("
+            << 100*totalInterpolationTime/max(totalStepTime, VSMALL) << " %)"
+            << nl << endl;
+    }
 
     Info<< "End\n" << endl;
 

@@ -49,6 +49,15 @@ if (kinematicCloud.solution().coupled())
     const scalar SpParticles(gSum(UCoeff)/deltaT);
     const scalar SpCells(gSum(Sp*V));
 
+    // Power balance of the coupled forces (the adjoint identity): what the
+    // parcels receive, sum_p f_p.u~(x_p) with f_p = -dUTrans_p/dt at the
+    // carrier velocity u~ of the host cell they sampled, against what the
+    // fluid gives up, -sum_c F_c.U_c V_c with F = Su (U before the solve)
+    const vectorField& sampledU = carrier.sampledU();
+    const scalar powerParticles(-gSum(UTrans & sampledU)/deltaT);
+    const scalar powerFluid(-gSum((Su & Uc.primitiveField())*V));
+    const scalar powerScale(gSum(mag(UTrans)*mag(sampledU))/deltaT);
+
     couplingTime += couplingClock.timeIncrement();
 
     Info<< "aggregation Su: particleSum " << num(SuParticles).c_str()
@@ -59,5 +68,10 @@ if (kinematicCloud.solution().coupled())
         << " cellSum " << num(SpCells).c_str()
         << " relError "
         << num(mag(SpCells - SpParticles)/max(SpParticles, VSMALL)).c_str()
+        << nl
+        << "power balance: particles " << num(powerParticles).c_str()
+        << " fluid " << num(powerFluid).c_str()
+        << " relDifference "
+        << num(mag(powerParticles - powerFluid)/max(powerScale, VSMALL)).c_str()
         << endl;
 }
