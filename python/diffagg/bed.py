@@ -8,19 +8,29 @@ For each run folder (made by ``cases/case4-fluidization/makeRun.py``):
   second probe), the last term the air's own hydrostatic head;
 - its mean against the bed's buoyant weight per unit area
   ``W' = N pi d^3/6 (rho_p - rho_f) g / (W T)``, the standard error of that mean from batch
-  means (the signal is correlated in time), its standard deviation (with a batch standard
-  error too), the dominant frequency (peak of the Hann-windowed periodogram, zero-padded 8x,
-  0.5-20 Hz) and the power-weighted mean frequency (0.5-10 Hz), all over ``t >= t_start``;
-- the mean bed height ``2 <z_p>`` over the written times (exact for a uniform bed), and the
-  share of the particles in the top fifth of the box (a bed thrown against the outlet);
+  means (the signal is correlated in time), its standard deviation, the power-weighted mean
+  frequency (0.5-10 Hz; the primary frequency statistic) each with a batch standard error
+  too, and the dominant frequency (peak of the Hann-windowed periodogram, zero-padded 8x,
+  0.5-20 Hz; informative: it jumps between the peaks of a broad spectrum), all over
+  ``t_start <= t <= t_end``;
+- the mean bed height ``2 <z_p>`` over the written times (exact for a uniform bed; batch
+  standard error), and the share of the particles in the top fifth of the box (a bed thrown
+  against the outlet); per written time in ``times.md`` with ``--perTime``;
 - from the solver log: the largest smoothed solid fraction, the cells clipped at DPMFoam's
-  ``alphac`` floor, the largest Courant number, the aggregation's share of the step;
+  ``alphac`` floor, the largest Courant number, the aggregation's and the carrier
+  interpolation's shares of the step, the median relative power imbalance of the drag;
 - ``DIVERGED`` (written by the case's Allrun when the Courant number passes its limit): the
   run is reported as diverged, without statistics.
 
 :func:`signal_statistics` is the signal analysis alone (tested on synthetic signals);
 :func:`analyse` reads one run, :func:`report` writes ``results.md`` and three figures.
-Command line: ``python3 -m diffagg bed RUN... [--tStart 0.5] [--out DIR]``.
+Command line: ``python3 -m diffagg bed RUN... [--tStart 0.5] [--tEnd T] [--perTime]
+[--out DIR]``.
+
+A change or a deviation is judged against its criterion with its 2-standard-error band:
+PASS only if the whole band is inside, FAIL only if it is all outside; otherwise it is
+reported as not resolved, with the window that would resolve it (the band shrinks as
+1/sqrt(window)).
 """
 
 from __future__ import annotations
@@ -40,7 +50,15 @@ from ._foamio import _atomic_write
 from ._runner import read_field
 from .formats.openfoam_cloud import read_positions
 
-__all__ = ["analyse", "buoyant_weight", "main", "pressure_drop", "report", "signal_statistics"]
+__all__ = [
+    "analyse",
+    "buoyant_weight",
+    "main",
+    "pressure_drop",
+    "report",
+    "signal_statistics",
+    "verdict",
+]
 
 #: air and glass beads of the Goldschmidt tutorial, gravity, particle diameter
 RHO_F, RHO_P, G, DP = 1.2, 2526.0, 9.81, 2.5e-3
@@ -58,33 +76,49 @@ def _batch_error(x: npt.NDArray[np.float64], stat: Any = np.mean) -> float:
     return float(np.std(values, ddof=1) / np.sqrt(N_BATCHES))
 
 
-def signal_statistics(t: npt.ArrayLike, dp: npt.ArrayLike, t_start: float = 0.5) -> dict[str, Any]:
-    """Statistics of a pressure-drop signal over ``t >= t_start``.
+def _periodogram(
+    y: npt.NDArray[np.float64], dt: float
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Frequencies and Hann-windowed periodogram of ``y - mean``, zero-padded 8x."""
+    x = y - y.mean()
+    n_fft = 8 * len(x)  # the peak on a grid finer than 1/window
+    return np.fft.rfftfreq(n_fft, dt), np.abs(np.fft.rfft(x * np.hanning(len(x)), n_fft)) ** 2
+
+
+def _f_mean(f: npt.NDArray[np.float64], P: npt.NDArray[np.float64]) -> float:
+    """Power-weighted mean frequency over 0.5-10 Hz."""
+    low = (f >= 0.5) & (f <= 10)
+    return float((f[low] * P[low]).sum() / P[low].sum()) if P[low].sum() > 0 else float("nan")
+
+
+def signal_statistics(
+    t: npt.ArrayLike, dp: npt.ArrayLike, t_start: float = 0.5, t_end: float | None = None
+) -> dict[str, Any]:
+    """Statistics of a pressure-drop signal over ``t_start <= t <= t_end`` (default: to its end).
 
     If the signal ends before ``1.5 t_start`` (a short or diverged run) the window starts at
     ``0.3 t_end`` instead. Returns ``mean``, ``se`` (standard error of the mean), ``std``,
-    ``se_std``, ``f_dom``, ``f_mean``, ``f_res`` (1/window, the spectral resolution), the
-    window ``t_start``/``t_end`` and the periodogram ``f``, ``P``.
+    ``se_std``, ``f_mean``, ``se_f_mean`` (batch standard errors), ``f_dom``, ``f_res``
+    (1/window, the spectral resolution), the window ``t_start``/``t_end`` and the
+    periodogram ``f``, ``P``.
     """
     t = np.asarray(t, dtype=float)
     dp = np.asarray(dp, dtype=float)
     if t.ndim != 1 or t.shape != dp.shape or len(t) < 2:
         raise ConfigError(f"a signal needs matching 1-D t and dp of >= 2 samples, not {t.shape}")
-    t_end = float(t[-1])
-    ts = t_start if t_end > 1.5 * t_start else 0.3 * t_end
-    y = dp[t >= ts]
-    tw = t[t >= ts]
-    x = y - y.mean()
+    te = float(t[-1]) if t_end is None else min(float(t_end), float(t[-1]))
+    ts = t_start if te > 1.5 * t_start else 0.3 * te
+    inside = (t >= ts) & (t <= te + 1e-9)
+    if inside.sum() < 2:
+        raise ConfigError(f"the window {ts:g}-{te:g} s holds fewer than 2 samples")
+    y, tw = dp[inside], t[inside]
     dt = float(np.median(np.diff(t)))
-    n_fft = 8 * len(x)  # zero-padded 8x: the peak on a grid finer than 1/window
-    f = np.fft.rfftfreq(n_fft, dt)
-    P = np.abs(np.fft.rfft(x * np.hanning(len(x)), n_fft)) ** 2
+    f, P = _periodogram(y, dt)
     band = (f >= 0.5) & (f <= 20)
-    low = (f >= 0.5) & (f <= 10)
-    span = float(tw[-1] - tw[0]) if len(tw) > 1 else 0.0
+    span = float(tw[-1] - tw[0])
     return {
         "t_start": ts,
-        "t_end": t_end,
+        "t_end": float(tw[-1]),
         "mean": float(y.mean()),
         "se": _batch_error(y),
         "std": float(y.std()),
@@ -92,9 +126,8 @@ def signal_statistics(t: npt.ArrayLike, dp: npt.ArrayLike, t_start: float = 0.5)
         "f": f,
         "P": P,
         "f_dom": float(f[band][np.argmax(P[band])]) if band.any() else float("nan"),
-        "f_mean": float((f[low] * P[low]).sum() / P[low].sum())
-        if low.any() and P[low].sum() > 0
-        else float("nan"),
+        "f_mean": _f_mean(f, P),
+        "se_f_mean": _batch_error(y, lambda b: _f_mean(*_periodogram(b, dt))),
         "f_res": 1 / span if span > 0 else float("nan"),
     }
 
@@ -160,8 +193,34 @@ def _times(run: Path) -> list[Path]:
     return sorted(dirs, key=lambda p: float(p.name))
 
 
-def analyse(run: PathLike, t_start: float = 0.5) -> dict[str, Any]:
-    """Statistics of one run (see the module's description)."""
+def _per_time(
+    run: Path, H: float, t: npt.NDArray[np.float64], dp: npt.NDArray[np.float64]
+) -> list[dict[str, float]]:
+    """Each written time with a cloud: bed height 2<z_p>, share of the particles in the top
+    fifth of the box, and the median dp since the previous written time."""
+    rows: list[dict[str, float]] = []
+    previous = -np.inf
+    for d in _times(run):
+        pos = d / "lagrangian" / "kinematicCloud" / "positions"
+        if not pos.is_file():
+            continue
+        z = read_positions(pos)[:, 2]
+        time = float(d.name)
+        since = (t > previous) & (t <= time + 1e-9)
+        rows.append(
+            {
+                "t": time,
+                "bed": 2 * float(z.mean()) if len(z) else float("nan"),
+                "top": float(np.mean(z > 0.8 * H)) if len(z) else float("nan"),
+                "dp": float(np.median(dp[since])) if since.any() else float("nan"),
+            }
+        )
+        previous = time
+    return rows
+
+
+def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> dict[str, Any]:
+    """Statistics of one run over ``t_start <= t <= t_end`` (see the module's description)."""
     run = Path(run)
     (T, W, H), n = _mesh(run)
     log_path = run / LOG
@@ -173,9 +232,11 @@ def analyse(run: PathLike, t_start: float = 0.5) -> dict[str, Any]:
     cost = np.array(re.findall(rf"aggregation time: ({NUM}) s of step ({NUM}) s", log), dtype=float)
     if not parcels or not len(theta) or not len(cost):
         raise ReadError(log_path, "no 'aggregation theta/time' lines: not a diffusionDPMFoam log")
+    interp = np.array(re.findall(rf"interpolation time: ({NUM}) s of step", log), dtype=float)
+    power = np.array(re.findall(rf"power balance: .* relDifference ({NUM})", log), dtype=float)
     co = np.array(re.findall(rf"Courant Number mean: {NUM} max: ({NUM})", log), dtype=float)
     t, dp = pressure_drop(run)
-    stats = signal_statistics(t, dp, t_start)
+    stats = signal_statistics(t, dp, t_start, t_end)
 
     status = "stable"
     diverged = run / "DIVERGED"
@@ -186,16 +247,10 @@ def analyse(run: PathLike, t_start: float = 0.5) -> dict[str, Any]:
         except (IndexError, ValueError) as err:
             raise ReadError(diverged, "expected 't <time> Co <Courant number>'") from err
 
-    heights, top = [], []
-    times = _times(run)
-    for d in times:
-        pos = d / "lagrangian" / "kinematicCloud" / "positions"
-        if float(d.name) >= stats["t_start"] and pos.is_file():
-            z = read_positions(pos)[:, 2]
-            if len(z):
-                heights.append(2 * z.mean())
-                top.append(np.mean(z > 0.8 * H))
-    last = [d for d in times if (d / "alpha.air").is_file()]
+    times = _per_time(run, H, t, dp)
+    window = [r for r in times if stats["t_start"] <= r["t"] <= stats["t_end"] + 1e-9]
+    heights = np.array([r["bed"] for r in window])
+    last = [d for d in _times(run) if (d / "alpha.air").is_file()]
     name = run.name
     return {
         **stats,
@@ -209,12 +264,16 @@ def analyse(run: PathLike, t_start: float = 0.5) -> dict[str, Any]:
         "H": H,
         "t": t,
         "dp": dp,
+        "times": times,
         "weight": buoyant_weight(int(parcels[-1]), W, T),
-        "bed": float(np.mean(heights)) if heights else float("nan"),
-        "top": float(np.mean(top)) if top else float("nan"),
+        "bed": float(heights.mean()) if len(heights) else float("nan"),
+        "se_bed": _batch_error(heights),
+        "top": float(np.mean([r["top"] for r in window])) if window else float("nan"),
         "eps_max": float(theta[:, 0].max()),
         "clipped_max": int(theta[:, 1].max()),
         "cost": float(cost[:, 0].sum() / cost[:, 1].sum()),
+        "interp": float(interp.sum() / cost[:, 1].sum()),
+        "power": float(np.median(power)) if len(power) else float("nan"),
         "s_per_step": float(cost[:, 1].mean()),
         "co_max": float(co.max()) if len(co) else float("nan"),
         "alpha": (float(last[-1].name), read_field(run, last[-1].name, "alpha.air"))
@@ -224,81 +283,136 @@ def analyse(run: PathLike, t_start: float = 0.5) -> dict[str, Any]:
 
 
 def _table_lines(res: list[dict[str, Any]]) -> list[str]:
-    lines = [
-        (
-            "| run | status | t reached [s] | window [s] | mean dp [Pa] | 2 SE [Pa] | mean/W'"
-            " | std [Pa] | f_dom [Hz] | f_mean [Hz] | bed height [mm] | in top 20 % of H"
-            " | max eps_s"
-            " | clipped cells (max) | Co max | smoothing / step | s/step |"
-        ),
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    head = [
+        "run",
+        "status",
+        "t reached [s]",
+        "window [s]",
+        "mean dp [Pa]",
+        "mean/W'",
+        "± 2 SE",
+        "std [Pa]",
+        "± 2 SE",
+        "f_mean [Hz]",
+        "± 2 SE",
+        "f_dom [Hz]",
+        "bed height [mm]",
+        "± 2 SE",
+        "in top 20 % of H",
+        "max eps_s",
+        "clipped cells (max)",
+        "Co max",
+        "smoothing / step",
+        "interpolation / step",
+        "power imbalance (median)",
+        "s/step",
     ]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in res:
         if r["stable"]:
+            w = r["weight"]
             stats = (
-                f" | {r['mean']:.1f} | {2 * r['se']:.1f} | {r['mean'] / r['weight']:.3f}"
-                f" | {r['std']:.1f} | {r['f_dom']:.2f} | {r['f_mean']:.2f} | {1e3 * r['bed']:.1f}"
-                f" | {100 * r['top']:.1f} %"
+                f" | {r['mean']:.1f} | {r['mean'] / w:.3f} | {2 * r['se'] / w:.3f}"
+                f" | {r['std']:.1f} | {2 * r['se_std']:.1f} | {r['f_mean']:.2f}"
+                f" | {2 * r['se_f_mean']:.2f} | {r['f_dom']:.2f} | {1e3 * r['bed']:.1f}"
+                f" | {2e3 * r['se_bed']:.1f} | {100 * r['top']:.1f} %"
             )
         else:  # statistics of a diverging solution mean nothing
-            stats = " | – | – | – | – | – | – | – | –"
+            stats = " | –" * 12
         lines.append(
             f"| {r['name']} | {r['status']} | {r['t_end']:.3f}"
             f" | {r['t_start']:.2f}-{r['t_end']:.2f}{stats} | {r['eps_max']:.3f}"
             f" | {r['clipped_max']} | {r['co_max']:.3g} | {100 * r['cost']:.1f} %"
-            f" | {r['s_per_step']:.3f} |"
+            f" | {100 * r['interp']:.1f} % | {r['power']:.2g} | {r['s_per_step']:.3f} |"
         )
     return lines
 
 
+def verdict(value: float, band: float, criterion: float, window: float) -> str:
+    """PASS if ``|value| + band <= criterion``, FAIL if ``|value| - band > criterion``, else
+    not resolved, naming the window that would resolve it (band ~ 1/sqrt(window))."""
+    if not np.isfinite(band):
+        return "not resolved (no band: the window holds fewer than 12 samples)"
+    if abs(value) + band <= criterion:
+        return "PASS"
+    if abs(value) - band > criterion:
+        return "FAIL"
+    margin = abs(abs(value) - criterion)
+    need = window * (band / margin) ** 2 if margin > 0 else float("inf")
+    wide = "wider than" if band > criterion else "straddling"
+    return f"not resolved (band ± {band:.1f} % {wide} the {criterion:g} % criterion; ≈ {need:.0f} s window)"
+
+
+#: the criterion of each change from the coarse to the fine mesh, %
+CHANGE_CRITERIA = {"mean": 5.0, "bed": 5.0, "std": 10.0, "f_mean": 10.0}
+_SE = {"mean": "se", "bed": "se_bed", "std": "se_std", "f_mean": "se_f_mean"}
+
+
 def _change_line(method: str, c: dict[str, Any], f: dict[str, Any], check: bool) -> str:
-    """The change of the statistics from the coarse run c to the fine run f."""
+    """The change of the statistics from the coarse run c to the fine run f, each with its
+    combined 2-SE band and verdict; f_dom informative (with the spectral resolution)."""
     step = f"dx {c['dx']:g} d_p -> {f['dx']:g} d_p"
     if not (c["stable"] and f["stable"]):
         bad = f if not f["stable"] else c
         return f"- {method}: {step}: {bad['name']} {bad['status']}"
-    ch = {k: 100 * (f[k] - c[k]) / c[k] for k in ("mean", "std", "f_dom", "f_mean", "bed")}
-    # 2 standard errors of each change (batch values), and the spectral resolution
-    u = {k: 200 * np.hypot(c[e], f[e]) / c[k] for k, e in (("mean", "se"), ("std", "se_std"))}
+    window = min(c["t_end"] - c["t_start"], f["t_end"] - f["t_start"])
+    parts = []
+    for k, crit in CHANGE_CRITERIA.items():
+        ch = 100 * (f[k] - c[k]) / c[k]
+        band = 200 * np.hypot(c[_SE[k]], f[_SE[k]]) / abs(c[k])
+        judged = f": {verdict(ch, band, crit, window)}" if method.startswith("diffusion") else ""
+        parts.append(f"{k} {ch:+.1f} % (± {band:.1f}){judged}")
     f_res = 100 * max(c["f_res"], f["f_res"]) / c["f_dom"]
-    ok = all(abs(ch[k]) <= 10 for k in ("mean", "std", "f_dom"))
-    verdict = ""
-    if method.startswith("diffusion"):
-        verdict = f" (mean, std, f_dom within 10 %: {'PASS' if ok else 'FAIL'})"
-        if not check:
-            verdict = f" (informative; {verdict[2:]}"
-    return (
-        f"- {method}: change {step}: mean {ch['mean']:+.1f} % (± {u['mean']:.1f}),"
-        f" std {ch['std']:+.1f} % (± {u['std']:.1f}), f_dom {ch['f_dom']:+.1f} %"
-        f" (resolution {f_res:.0f} %), f_mean {ch['f_mean']:+.1f} %,"
-        f" bed height {ch['bed']:+.1f} %{verdict}"
-    )
+    ch_dom = 100 * (f["f_dom"] - c["f_dom"]) / c["f_dom"]
+    parts.append(f"f_dom {ch_dom:+.1f} % (resolution {f_res:.0f} %, informative)")
+    tag = "" if check else " (informative)"
+    return f"- {method}: change {step}{tag}: " + "; ".join(parts)
 
 
 def _check_lines(res: list[dict[str, Any]]) -> list[str]:
-    """Issue 8's checks: mean dp vs W', diffusion's change from dx = 3 d_p to d_p, cost."""
+    """Mean dp vs W', the change from dx = 3 d_p to d_p, the cost of the coupling."""
     lines = []
     for r in res:
         if r["stable"]:
-            dev = r["mean"] / r["weight"] - 1
+            dev = 100 * (r["mean"] / r["weight"] - 1)
+            band = 200 * r["se"] / r["weight"]
             lines.append(
-                f"- {r['name']}: mean dp within 5 % of W': {100 * dev:+.1f} %"
-                f" {'PASS' if abs(dev) <= 0.05 else 'FAIL'}"
-                f" (2 SE of the mean: {100 * 2 * r['se'] / r['weight']:.1f} %)"
+                f"- {r['name']}: mean dp within 5 % of W': {dev:+.1f} % (± {band:.1f}):"
+                f" {verdict(dev, band, 5.0, r['t_end'] - r['t_start'])}"
             )
     by = {(r["method"], r["dx"]): r for r in res}
     for method in sorted({r["method"] for r in res}):
-        # the issue's check (3 d_p -> d_p), then the last refinement alone (1.5 d_p -> d_p)
+        # the criterion's change (3 d_p -> d_p), then the last refinement alone (1.5 d_p -> d_p)
         for coarse, fine, check in ((3.0, 1.0, True), (1.5, 1.0, False)):
             if (method, coarse) in by and (method, fine) in by:
                 lines.append(_change_line(method, by[(method, coarse)], by[(method, fine)], check))
     for r in res:
         if r["method"].startswith("diffusion"):
+            share = r["cost"] + r["interp"]
             lines.append(
-                f"- {r['name']}: smoothing {100 * r['cost']:.1f} % of the step"
-                f" (≤ 25 %: {'PASS' if r['cost'] <= 0.25 else 'FAIL'})"
+                f"- {r['name']}: smoothing + interpolation {100 * share:.1f} % of the step"
+                f" ({100 * r['cost']:.1f} + {100 * r['interp']:.1f}; ≤ 30 %:"
+                f" {'PASS' if share <= 0.30 else 'FAIL'})"
             )
     return lines
+
+
+def _times_text(res: list[dict[str, Any]]) -> str:
+    """Per written time of each run: the regime diagnostics (``times.md``)."""
+    lines = ["# Per written time", ""]
+    for r in res:
+        lines += [
+            f"## {r['name']}",
+            "",
+            "| t [s] | median dp since the previous time [Pa] | bed height [mm] | in top 20 % of H |",
+            "|---|---|---|---|",
+        ]
+        lines += [
+            f"| {x['t']:g} | {x['dp']:.0f} | {1e3 * x['bed']:.1f} | {100 * x['top']:.1f} % |"
+            for x in r["times"]
+        ]
+        lines.append("")
+    return "\n".join(lines)
 
 
 def _figures(res: list[dict[str, Any]], out: Path) -> None:
@@ -359,37 +473,59 @@ def report(
     t_start: float = 0.5,
     out: PathLike | None = None,
     figures: bool = True,
+    t_end: float | None = None,
+    per_time: bool = False,
 ) -> str:
-    """Analyse the runs and write ``results.md`` (table + checks) and the figures into ``out``
-    (default: the first run's parent folder); return the text of ``results.md``."""
+    """Analyse the runs and write ``results.md`` (table + checks), the figures and, with
+    ``per_time``, ``times.md`` into ``out`` (default: the first run's parent folder); return
+    the text of ``results.md``."""
     folders = [Path(r) for r in runs]
     if not folders:
         raise ConfigError("no run folders given")
-    res = sorted((analyse(r, t_start) for r in folders), key=lambda r: (-r["dx"], r["method"]))
+    if t_end is not None and not t_end > t_start:
+        raise ConfigError(f"--tEnd {t_end:g} must be after --tStart {t_start:g}")
+    res = sorted(
+        (analyse(r, t_start, t_end) for r in folders), key=lambda r: (-r["dx"], r["method"])
+    )
     dest = Path(out) if out is not None else folders[0].parent
     dest.mkdir(parents=True, exist_ok=True)
     lines = _table_lines(res)
     lines += ["", f"W' (buoyant weight per area) = {res[0]['weight']:.1f} Pa", ""]
-    lines += ["Checks (issue 8):", "", *_check_lines(res)]
+    lines += ["Checks:", "", *_check_lines(res)]
     text = "\n".join(lines) + "\n"
     _atomic_write(dest / "results.md", [text.encode()])
+    if per_time:
+        _atomic_write(dest / "times.md", [_times_text(res).encode()])
     if figures:
         _figures(res, dest)
     return text
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python3 -m diffagg bed RUN... [--tStart 0.5] [--out DIR]``."""
-    ap = argparse.ArgumentParser(prog="diffagg bed", description=__doc__.splitlines()[0])
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    """The command line of ``diffagg bed`` (shared by :func:`main` and ``diffagg.cli``)."""
     ap.add_argument("runs", nargs="+", type=Path, help="run folders (with log.diffusionDPMFoam)")
     ap.add_argument("--tStart", type=float, default=0.5, help="start of the window, s (0.5)")
+    ap.add_argument("--tEnd", type=float, default=None, help="end of the window, s (run's end)")
+    ap.add_argument(
+        "--perTime", action="store_true", help="also times.md: each written time's diagnostics"
+    )
     ap.add_argument("--out", type=Path, default=None, help="folder of results.md and figures")
-    a = ap.parse_args(argv)
+
+
+def run(a: argparse.Namespace) -> int:
+    """Report the runs of parsed arguments (see :func:`add_arguments`)."""
     runs = [r for r in a.runs if (r / LOG).is_file()]
     for r in a.runs:
         if r.is_dir() and r not in runs:
             print(f"diffagg bed: skipping {r}: no {LOG}", file=sys.stderr)
     if not runs:
         raise ConfigError(f"none of {', '.join(map(str, a.runs))} has a {LOG}")
-    print(report(runs, a.tStart, a.out), end="")
+    print(report(runs, a.tStart, a.out, t_end=a.tEnd, per_time=a.perTime), end="")
     return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python3 -m diffagg bed RUN... [--tStart 0.5] [--tEnd T] [--perTime] [--out DIR]``."""
+    ap = argparse.ArgumentParser(prog="diffagg bed", description=__doc__.splitlines()[0])
+    add_arguments(ap)
+    return run(ap.parse_args(argv))

@@ -283,10 +283,7 @@ def _bench(args: argparse.Namespace) -> int:
 def _bed(args: argparse.Namespace) -> int:
     from . import bed
 
-    argv = [str(r) for r in args.runs] + ["--tStart", str(args.tStart)]
-    if args.out is not None:
-        argv += ["--out", str(args.out)]
-    return bed.main(argv)
+    return bed.run(args)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -424,12 +421,13 @@ def _parser() -> argparse.ArgumentParser:
         help="fluidised-bed runs (diffusionDPMFoam): pressure-drop statistics, table, figures",
         description="Statistics of coupled runs (Case 4): the bed pressure drop's mean against "
         "the buoyant weight per area, its standard error, std, dominant and mean frequency, the "
-        "bed height, clipping, Courant number and the smoothing's share of the step; writes "
-        "results.md, timeseries.png, spectra.png, snapshots.png.",
+        "bed height, clipping, Courant number, the smoothing's and the interpolation's share "
+        "of the step, the drag's power imbalance; writes results.md, timeseries.png, "
+        "spectra.png, snapshots.png (and times.md with --perTime).",
     )
-    bed.add_argument("runs", nargs="+", type=Path, help="run folders (with log.diffusionDPMFoam)")
-    bed.add_argument("--tStart", type=float, default=0.5, help="start of the window, s (0.5)")
-    bed.add_argument("--out", type=Path, default=None, help="output folder (the runs' parent)")
+    from . import bed as bed_module
+
+    bed_module.add_arguments(bed)
     bed.set_defaults(func=_bed)
     return parser
 

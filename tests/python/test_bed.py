@@ -37,6 +37,31 @@ def test_statistics_of_a_noisy_sine() -> None:
     assert s["f_res"] == pytest.approx(1 / 4.5, rel=1e-3)
     assert abs(s["f_dom"] - 4.0) <= s["f_res"] / 4
     assert s["f_mean"] == pytest.approx(4.0, abs=0.2)
+    assert 0 < s["se_f_mean"] < 0.2
+
+
+def test_t_end_closes_the_window() -> None:
+    """A signal that jumps at t = 2 s: the window 0.5-2 s sees only the first level."""
+    t = np.arange(0, 5 + DT / 2, DT)
+    dp = np.where(t <= 2.0, 700.0, 1400.0) + _signal(t, 0.0, 50.0, 4.0)
+    s = bed.signal_statistics(t, dp, t_start=0.5, t_end=2.0)
+    assert (s["t_start"], s["t_end"]) == (0.5, pytest.approx(2.0))
+    assert s["mean"] == pytest.approx(700.0, abs=5.0)
+    assert s["f_res"] == pytest.approx(1 / 1.5, rel=1e-3)
+    assert bed.signal_statistics(t, dp, 0.5)["mean"] > 1000
+
+
+def test_verdict_needs_the_whole_band() -> None:
+    assert bed.verdict(1.0, 2.0, 5.0, 4.0) == "PASS"
+    assert bed.verdict(-8.0, 2.0, 5.0, 4.0) == "FAIL"
+    # band wider than the criterion: 4.5 s * (6 / 2)^2 = 40.5 s would resolve it
+    wide = bed.verdict(3.0, 6.0, 5.0, 4.5)
+    assert wide.startswith("not resolved (band ± 6.0 % wider than the 5 % criterion")
+    assert "≈ 40 s window" in wide
+    # inside the criterion but the band straddles it: 4 s * (2 / 1)^2 = 16 s
+    assert "straddling" in bed.verdict(4.0, 2.0, 5.0, 4.0)
+    assert "≈ 16 s window" in bed.verdict(4.0, 2.0, 5.0, 4.0)
+    assert "no band" in bed.verdict(1.0, float("nan"), 5.0, 0.4)
 
 
 def test_standard_error_shrinks_with_the_window() -> None:
@@ -67,7 +92,9 @@ def test_bad_signal_is_refused() -> None:
         bed.signal_statistics([0.0, 1.0, 2.0], [1.0, 2.0])
 
 
-def _fake_run(folder: Path, name: str, mean_over_weight: float, diverged: bool = False) -> Path:
+def _fake_run(
+    folder: Path, name: str, mean_over_weight: float, diverged: bool = False, lifted: bool = False
+) -> Path:
     """A run folder as makeRun.py + diffusionDPMFoam leave it, with a synthetic signal."""
     run = folder / name
     subprocess.run(
@@ -100,15 +127,18 @@ def _fake_run(folder: Path, name: str, mean_over_weight: float, diverged: bool =
                 f" relError 1e-16 min 0 max {0.5 + 0.01 * i} clipped {i % 3} iterations 10"
             ),
             "aggregation time: 0.01 s of step 0.1 s",
+            "interpolation time: 0.005 s of step 0.1 s",
+            f"power balance: particles 1 fluid 1 relDifference {1e-3 * (i + 1)}",
         ]
     (run / bed.LOG).write_text("\n".join(lines) + "\n")
     nx, ny, nz = 1, 10, 24
     for time in ("1", "2"):
         d = run / time / "lagrangian/kinematicCloud"
         d.mkdir(parents=True)
+        z3 = 0.17 if lifted and time == "2" else 0.03  # above 0.8 H = 0.144 m
         (d / "positions").write_text(
             "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class Cloud<basicKinematicCollidingParcel>;\n"
-            "    object positions;\n}\n\n3\n(\n(0 0 0.01) 0\n(0 0.01 0.02) 1\n(0 -0.01 0.03) 2\n)\n"
+            f"    object positions;\n}}\n\n3\n(\n(0 0 0.01) 0\n(0 0.01 0.02) 1\n(0 -0.01 {z3}) 2\n)\n"
         )
         (run / time / "alpha.air").write_text(
             "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class volScalarField;\n"
@@ -140,12 +170,19 @@ def test_report_of_synthetic_runs(tmp_path: Path) -> None:
     assert "diverged at t = 0.1213 s" in rows["dx1-pcm"] and "| – |" in rows["dx1-pcm"]
     # mean bed height 2<z> = 40 mm, none in the top fifth; the largest eps_s and clipped
     # cells from the log
-    assert "| 40.0 | 0.0 % | 0.690 | 2 |" in rows["dx3-diffusion"]
-    assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % PASS" in text
-    assert "- diffusion: change dx 3 d_p -> 1 d_p: mean +1.0 %" in text
+    # (2 samples of the height: no batch band); the solver log's shares and power imbalance
+    assert "| 40.0 | nan | 0.0 % | 0.690 | 2 |" in rows["dx3-diffusion"]
+    assert "| 10.0 % | 5.0 % | 0.01 | 0.100 |" in rows["dx3-diffusion"]
+    # a pure sine: no batch-to-batch spread of the mean, so a zero band decides
+    assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % (± 0.0): PASS" in text
+    assert "- diffusion: change dx 3 d_p -> 1 d_p: mean +1.0 % (± 0.0): PASS" in text
+    assert "bed +0.0 % (± nan): not resolved (no band" in text
     assert "dx 1.5 d_p" not in text  # no 1.5 d_p run
-    assert "f_dom +0.0 %" in text and "(mean, std, f_dom within 10 %: PASS)" in text
-    assert "- dx1-diffusion: smoothing 10.0 % of the step (≤ 25 %: PASS)" in text
+    assert "f_dom +0.0 % (resolution 17 %, informative)" in text
+    assert (
+        "- dx1-diffusion: smoothing + interpolation 15.0 % of the step (10.0 + 5.0; ≤ 30 %: PASS)"
+        in text
+    )
     assert "- pcm: dx 3 d_p -> 1 d_p" not in text  # only dx1-pcm: no pair to compare
 
 
@@ -174,3 +211,35 @@ def test_folders_without_a_log_are_named_and_skipped(
     assert f"skipping {empty}" in captured.err
     assert "| dx3-pcm |" in captured.out and "| dx1-pcm |" not in captured.out
     assert (tmp_path / "out" / "results.md").is_file()
+
+
+def test_per_time_table_and_t_end(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """--perTime: each written time's bed height, share in the top fifth, median dp."""
+    run = _fake_run(tmp_path / "runs", "dx1-diffusion", 1.0, lifted=True)
+    out = tmp_path / "out"
+    assert (
+        cli_main(
+            ["bed", str(run), "--tStart", "0.5", "--tEnd", "1.5", "--perTime", "--out", str(out)]
+        )
+        == 0
+    )
+    text = (out / "results.md").read_text()
+    assert "| 0.50-1.50 |" in text
+    # only t = 1 is written inside the window: bed 40 mm, none on top
+    assert "| 40.0 | nan | 0.0 % |" in text
+    times = (out / "times.md").read_text()
+    weight = bed.buoyant_weight(2000, 30 * bed.DP, 3 * bed.DP)
+    rows = [
+        line.split("|")[1:-1] for line in times.splitlines() if line.startswith(("| 1 ", "| 2 "))
+    ]
+    assert [r[0].strip() for r in rows] == ["1", "2"]
+    assert [r[2].strip() for r in rows] == ["40.0", "133.3"]
+    assert [r[3].strip() for r in rows] == ["0.0 %", "33.3 %"]
+    # median of the sine since the previous written time: its mean
+    assert abs(float(rows[1][1]) - weight) < 2
+    capsys.readouterr()
+    assert (
+        cli_main(["bed", str(run), "--tStart", "1", "--tEnd", "0.5", "--out", str(out / "x")]) == 1
+    )
+    assert "--tEnd 0.5 must be after --tStart 1" in capsys.readouterr().err
+    assert not (out / "x").exists()
