@@ -340,7 +340,7 @@ def verdict(value: float, band: float, criterion: float, window: float) -> str:
     margin = abs(abs(value) - criterion)
     need = window * (band / margin) ** 2 if margin > 0 else float("inf")
     wide = "wider than" if band > criterion else "straddling"
-    return f"not resolved (band ± {band:.1f} % {wide} the {criterion:g} % criterion; ≈ {need:.0f} s window)"
+    return f"not resolved (band ± {band:.1f} % {wide} the {criterion:g} % criterion; ≈ {need:.3g} s window)"
 
 
 #: the criterion of each change from the coarse to the fine mesh, %

@@ -57,7 +57,7 @@ def test_verdict_needs_the_whole_band() -> None:
     # band wider than the criterion: 4.5 s * (6 / 2)^2 = 40.5 s would resolve it
     wide = bed.verdict(3.0, 6.0, 5.0, 4.5)
     assert wide.startswith("not resolved (band ± 6.0 % wider than the 5 % criterion")
-    assert "≈ 40 s window" in wide
+    assert "≈ 40.5 s window" in wide
     # inside the criterion but the band straddles it: 4 s * (2 / 1)^2 = 16 s
     assert "straddling" in bed.verdict(4.0, 2.0, 5.0, 4.0)
     assert "≈ 16 s window" in bed.verdict(4.0, 2.0, 5.0, 4.0)
