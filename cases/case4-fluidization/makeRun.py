@@ -87,6 +87,14 @@ def main() -> None:
         help="carrier fields the cloud samples: smoothed, velocity S(alpha U)/S(alpha) "
         "(weighted) or S(U) (plain); off: raw (aggregation only)",
     )
+    ap.add_argument(
+        "--sampling",
+        default="cellPoint",
+        help="the cloud's interpolation scheme of U.air (cell: host-cell value)",
+    )
+    ap.add_argument(
+        "--tolerance", type=float, default=1e-4, help="tolerance of the smoothing's PCG solves"
+    )
     ap.add_argument("--end", type=float, default=2.0, help="endTime [s]")
     ap.add_argument("--deltaT", type=float, default=1e-4)
     ap.add_argument("--write", type=float, default=0.05, help="writeInterval [s]")
@@ -128,7 +136,12 @@ def main() -> None:
         text = text.replace("smooth          true;", "smooth          false;", 1)
     else:
         text = text.replace("velocity        weighted;", f"velocity        {a.interpolation};", 1)
+    text = text.replace("tolerance       1e-4;", f"tolerance       {a.tolerance:g};", 1)
     agg.write_text(text)
+    props = run / "constant/kinematicCloudProperties"
+    props.write_text(
+        props.read_text().replace("U.air           cellPoint;", f"U.air           {a.sampling};", 1)
+    )
 
     cd = run / "system/controlDict"
     s = cd.read_text()
@@ -150,7 +163,7 @@ def main() -> None:
 
     (run / "system/README").write_text(
         f"made by makeRun.py --dx {a.dx} --smoothing {a.smoothing} --bandwidth {a.bandwidth:g} "
-        f"--interpolation {a.interpolation} "
+        f"--interpolation {a.interpolation} --sampling {a.sampling} --tolerance {a.tolerance:g} "
         f"--end {a.end} "
         f"--deltaT {a.deltaT} --n {len(p)}\n"
     )

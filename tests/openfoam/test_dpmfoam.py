@@ -71,10 +71,8 @@ def _edit(path: Path, old: str, new: str) -> None:
     path.write_text(text.replace(old, new, 1))
 
 
-def _linear(run: Path) -> None:
-    """The cloud samples U.air at the host cell; the smoother solves to round-off."""
-    _edit(run / "constant/kinematicCloudProperties", "U.air           cellPoint;", "U.air cell;")
-    _edit(run / "constant/diffusionAggregateDict", "tolerance       1e-4;", "tolerance 1e-15;")
+#: the cloud samples U.air at the host cell; the smoother solves to round-off
+LINEAR = ["--sampling", "cell", "--tolerance", "1e-15"]
 
 
 def _make(
@@ -84,6 +82,7 @@ def _make(
     solver: str = "diffusionDPMFoam",
     interpolation: str = "weighted",
     edit=None,
+    options: tuple[str, ...] | list[str] = (),
 ) -> Path:
     subprocess.run(
         [
@@ -94,6 +93,7 @@ def _make(
             smoothing,
             "--interpolation",
             interpolation,
+            *options,
             *SCENE,
         ],
         check=True,
@@ -221,7 +221,7 @@ def test_two_ranks_agree_with_serial(tmp_path: Path) -> None:
 def test_power_balance_with_a_linear_smoother(tmp_path: Path, nprocs: int) -> None:
     """sum_p f_p.u~(x_p) = -sum_c F_c.U_c V_c every step: u~ = S(U) sampled at the host cell,
     F the smoothed force, S implicit Euler (self-adjoint); on 2 ranks as on 1."""
-    run = _make(tmp_path / "run", "implicitEuler", nprocs, interpolation="plain", edit=_linear)
+    run = _make(tmp_path / "run", "implicitEuler", nprocs, interpolation="plain", options=LINEAR)
     assert "velocity S(U)" in (run / "log.diffusionDPMFoam").read_text()
     power = _log(run)["power"]
     assert len(power) == NSTEPS
@@ -235,7 +235,6 @@ def test_power_balance_two_ranks_agree_with_serial(tmp_path: Path) -> None:
     def tight(run: Path) -> None:
         # Step 1 injects into still air (no work); step 2 sees step 1's fluid, which
         # agrees between 1 and 2 ranks only to the fluid solvers' tolerance
-        _linear(run)
         fv = run / "system/fvSolution"
         fv.write_text(
             re.sub(r"relTol\s+[0-9.e-]+;", "relTol 0;", fv.read_text()).replace(
@@ -243,8 +242,12 @@ def test_power_balance_two_ranks_agree_with_serial(tmp_path: Path) -> None:
             )
         )
 
-    serial = _log(_make(tmp_path / "s", "implicitEuler", interpolation="plain", edit=tight))
-    par = _log(_make(tmp_path / "p", "implicitEuler", 2, interpolation="plain", edit=tight))
+    serial = _log(
+        _make(tmp_path / "s", "implicitEuler", interpolation="plain", edit=tight, options=LINEAR)
+    )
+    par = _log(
+        _make(tmp_path / "p", "implicitEuler", 2, interpolation="plain", edit=tight, options=LINEAR)
+    )
     np.testing.assert_allclose(par["power"][1, :2], serial["power"][1, :2], rtol=1e-9)
 
 
@@ -252,9 +255,9 @@ def test_weighted_velocity_is_what_the_cloud_samples(tmp_path: Path) -> None:
     """u~ = S(alpha U)/S(alpha) differs from S(U) where alpha varies: the power the
     parcels receive differs from the plain run's in the first step with work, the
     fluid's side follows (same step, same fluid)."""
-    plain = _log(_make(tmp_path / "p", "implicitEuler", interpolation="plain", edit=_linear))
-    weighted = _log(_make(tmp_path / "w", "implicitEuler", edit=_linear))
-    off = _log(_make(tmp_path / "o", "implicitEuler", interpolation="off", edit=_linear))
+    plain = _log(_make(tmp_path / "p", "implicitEuler", interpolation="plain", options=LINEAR))
+    weighted = _log(_make(tmp_path / "w", "implicitEuler", options=LINEAR))
+    off = _log(_make(tmp_path / "o", "implicitEuler", interpolation="off", options=LINEAR))
     assert weighted["power"][1, 0] != plain["power"][1, 0]
     # Weighted is not the adjoint of the aggregation: its balance is not exact
     assert weighted["power"][1:, 2].max() > 1e-8

@@ -51,8 +51,10 @@ if (kinematicCloud.solution().coupled())
 
     // Power balance of the coupled forces (the adjoint identity): what the
     // parcels receive, sum_p f_p.u~(x_p) with f_p = -dUTrans_p/dt at the
-    // carrier velocity u~ of the host cell they sampled, against what the
-    // fluid gives up, -sum_c F_c.U_c V_c with F = Su (U before the solve)
+    // carrier velocity u~ of the host cell they were made in (what a parcel
+    // samples with cell interpolation; cellPoint's departure from it is not
+    // seen), against what the fluid gives up, -sum_c F_c.U_c V_c with F = Su
+    // (U before the solve)
     const vectorField& sampledU = carrier.sampledU();
     const scalar powerParticles(-gSum(UTrans & sampledU)/deltaT);
     const scalar powerFluid(-gSum((Su & Uc.primitiveField())*V));
