@@ -136,6 +136,15 @@ def _make(
     return run
 
 
+def _assert_no_contact(run: Path) -> None:
+    """The premise of a byte-for-byte comparison: no parcel-parcel contact at a written time
+    (OpenFOAM sums the forces of a contact inside one cell in the order of the parcels'
+    addresses, see SCENE_NO_CONTACT)."""
+    for t in TIMES:
+        records = run / t / "lagrangian/kinematicCloud/collisionRecordsPairOrigIdOfOther"
+        assert re.search(r"\b[1-9]\d*\(", records.read_text()) is None, f"{t}: parcels in contact"
+
+
 def _log(run: Path) -> dict[str, np.ndarray]:
     """Per-step conservation sums and errors printed by diffusionDPMFoam."""
     text = (run / "log.diffusionDPMFoam").read_text()
@@ -189,10 +198,7 @@ def test_smoothing_none_is_stock_dpmfoam(tmp_path: Path) -> None:
     ours = _make(tmp_path / "ours", "none", scene=SCENE_NO_CONTACT)
     stock = _make(tmp_path / "stock", "none", solver="DPMFoam", scene=SCENE_NO_CONTACT)
     assert "move-collide subCycles" in (stock / "log.DPMFoam").read_text()
-    # The premise: no parcel-parcel contact (whose force order would follow parcel addresses)
-    for t in TIMES:
-        records = (stock / t / "lagrangian/kinematicCloud/collisionRecordsPairOrigIdOfOther")
-        assert re.search(r"\b[1-9]\d*\(", records.read_text()) is None, f"{t}: parcels in contact"
+    _assert_no_contact(stock)
     for t in TIMES:
         files = sorted(p.relative_to(stock / t) for p in (stock / t).rglob("*") if p.is_file())
         assert files, t
@@ -291,8 +297,9 @@ def test_interpolation_smooth_false_is_aggregation_only(tmp_path: Path) -> None:
         start = text.index("interpolation\n{")
         agg.write_text(text[:start] + text[text.index("}", start) + 1 :])
 
-    off = _make(tmp_path / "off", "implicitEuler", interpolation="off")
-    absent = _make(tmp_path / "absent", "implicitEuler", edit=drop)
+    off = _make(tmp_path / "off", "implicitEuler", interpolation="off", scene=SCENE_NO_CONTACT)
+    absent = _make(tmp_path / "absent", "implicitEuler", edit=drop, scene=SCENE_NO_CONTACT)
+    _assert_no_contact(off)
     assert "interpolation\n{" not in (absent / "constant/diffusionAggregateDict").read_text()
     for t in TIMES:
         files = sorted(p.relative_to(off / t) for p in (off / t).rglob("*") if p.is_file())
