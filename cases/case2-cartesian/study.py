@@ -150,7 +150,7 @@ def plot_fields(fields: dict[str, np.ndarray], shape: tuple[int, int]) -> None:
 
 
 def study_method_table() -> list[dict[str, Any]]:
-    """METHOD.md's 2D numbers at dx = d_p, random cloud, with the real utility."""
+    """The method note's 2D numbers at dx = d_p, random cloud, with the real utility."""
     x, d = cloud("random")
     vp = np.pi / 6 * d**3
     case = RUN / "random-dx1"
@@ -254,7 +254,7 @@ def main() -> None:
     table = write_table(
         study_method_table(),
         "method-table",
-        "dx = d_p, b = 6 d_p, 2000 random particles (METHOD.md's scene)",
+        "dx = d_p, b = 6 d_p, 2000 random particles (the method note's scene)",
     )
     (OUT / "table.md").write_text(table + "\n" + text)
     print(table + "\n" + text)

@@ -3,7 +3,7 @@
 Nothing in this module calls the code under test except to run it: the finite-volume
 Laplacian of a uniform box, the PCM deposit with the documented ownership rule, the implicit
 Euler / Crank-Nicolson / explicit Euler steps and the exact Gaussian with wall images are
-re-implemented with numpy and scipy from METHOD.md and the README.
+re-implemented with numpy and scipy from the method's equations and the README.
 """
 
 from __future__ import annotations
