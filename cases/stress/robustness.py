@@ -243,7 +243,7 @@ def stress_section(studies: dict[str, list]) -> list[str]:
         out += ["### 10^5 – 10^7 particles (item 8): memory per particle", "",
                 ("Peak resident memory of the largest process (wait4), minus the same run "
                  "with an empty cloud, per particle; the budget is 200 B per particle "
-                 "per rank (issue 6)."), "",
+                 "per rank."), "",
                 *study_table(studies["particles"], [
                     ("particles", "particles", "i"), ("ranks", "nprocs", "i"),
                     ("peak RSS (MB)", "peakRSS_MB", "g"), ("B / particle", "bytesPerParticle", "g"),

@@ -1,4 +1,4 @@
-"""The stress study of issue 7: what does not fit in the fast tests/hard suite.
+"""The stress study: what does not fit in the fast tests/hard suite.
 
     python3 stress.py all              every study below, in order
     python3 stress.py <study> [...]    some of them: particles mesh schemes aspect bandwidth cn
