@@ -233,19 +233,15 @@ def sample_line(
 def processor_of_cells(case: PathLike) -> npt.NDArray[np.int64] | None:
     """The rank of every cell of the last decomposition (``processor*/.../cellProcAddressing``),
     or ``None`` if the case is not decomposed."""
-    from ._foamio import read_field_list
+    from ._decompose import cell_ranks, processor_count
 
-    case = Path(case)
-    folders = sorted(case.glob("processor[0-9]*"), key=lambda p: int(p.name[9:]))
-    if not folders:
+    nprocs = processor_count(case)
+    if nprocs == 0:
         return None
-    ranks = np.full(mesh_cell_count(case), -1, dtype=np.int64)
-    for folder in folders:
-        addressing = folder / "constant" / "polyMesh" / "cellProcAddressing"
-        if not addressing.is_file():
-            return None
-        ranks[read_field_list(addressing)] = int(folder.name[9:])
-    return ranks
+    try:
+        return cell_ranks(case, nprocs)
+    except ConfigError:
+        return None
 
 
 def plot_profile(
