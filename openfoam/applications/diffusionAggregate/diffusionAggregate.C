@@ -135,7 +135,7 @@ int main(int argc, char *argv[])
         summary.add("seeding", aggregator.seeding().type());
         summary.add("smoothing", aggregator.smoothing().type());
 
-        const particleCloud cloud
+        particleCloud cloud
         (
             mesh,
             aggregator.cloudName(),
@@ -177,11 +177,16 @@ int main(int argc, char *argv[])
             << returnReduce(cloud.size(), sumOp<label>()) << " located, "
             << cloud.nDropped() << " dropped" << endl;
 
+        // U and f are read inside, one at a time, and freed once seeded
+        const scalar readXd = cloud.readTime();
         aggregator.aggregate(cloud, summary);
         summary.add("nSteps", aggregator.smoothing().nSteps());
+        summary.subDict("timing").add("readUf", cloud.readTime() - readXd);
 
         if (sampling.active())
         {
+            // The adjoint check of the sampling needs the forces again
+            cloud.readF();
             sampling.sample(aggregator, cloud, summary);
         }
         clock.timeIncrement();  // seed, smooth and sample timed inside

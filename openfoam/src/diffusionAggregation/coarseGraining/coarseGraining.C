@@ -38,13 +38,16 @@ static List<scalar> toList(const vector& v)
 }
 
 // Compensated (Neumaier) sum over all ranks: the conservation checks must
-// measure round-off, not the error of a naive sum over 10^6 cells
-static scalar accurateSum(const UList<scalar>& values)
+// measure round-off, not the error of a naive sum over 10^6 cells.
+// Values: a list of scalars or a particleAmount.
+template<class Values>
+static scalar compensatedSum(const Values& values)
 {
     scalar sum = 0;
     scalar c = 0;
-    for (const scalar v : values)
+    for (label i = 0; i < values.size(); ++i)
     {
+        const scalar v = values[i];
         const scalar t = sum + v;
         c += (mag(sum) >= mag(v)) ? (sum - t) + v : (v - t) + sum;
         sum = t;
@@ -62,6 +65,16 @@ static scalar accurateSum(const UList<scalar>& values)
         total = t;
     }
     return total + c;
+}
+
+static scalar accurateSum(const UList<scalar>& values)
+{
+    return compensatedSum(values);
+}
+
+static scalar accurateSum(const particleAmount& values)
+{
+    return compensatedSum(values);
 }
 
 static vector accurateSum(const UList<vector>& values)
@@ -251,7 +264,15 @@ Foam::coarseGraining::coarseGraining
     useMaxDiameter_(false),
     perCell_(dict.getOrDefault<bool>("perCellBandwidth", false)),
     alphaMin_(dict.getOrDefault<scalar>("alphaMin", 1e-12)),
-    packingLimit_(dict.getOrDefault<scalar>("packingLimit", 0.64))
+    packingLimit_(dict.getOrDefault<scalar>("packingLimit", 0.64)),
+    seededU_(false),
+    seededF_(false),
+    volumeSum_(0),
+    momentumSum_(Zero),
+    momentumScale_(0),
+    forceSum_(Zero),
+    forceScale_(0),
+    seedTime_(0)
 {
     // Default: alpha, plus U and F when the cloud has U and f
     const wordList outputs
@@ -438,14 +459,11 @@ Foam::label Foam::coarseGraining::smooth
 }
 
 
-void Foam::coarseGraining::aggregate
+void Foam::coarseGraining::seedVolume
 (
     const labelUList& cells,
     const vectorField& positions,
     const scalarField& d,
-    const vectorField& U,
-    const vectorField& f,
-    runSummary& summary,
     const scalarField& nParticle
 )
 {
@@ -454,36 +472,106 @@ void Foam::coarseGraining::aggregate
     alphaPtr_.clear();
     UPtr_.clear();
     FPtr_.clear();
+    momentumSeed_.clear();
+    forceSeed_.clear();
+    seededU_ = false;
+    seededF_ = false;
 
-    scalarField Vp((constant::mathematical::pi/6)*pow3(d));
-    if (nParticle.size())
-    {
-        Vp *= nParticle;
-    }
-    const scalar sumVp = accurateSum(Vp);
+    const particleAmount Vp(particleAmount::volume(d, nParticle));
+    volumeSum_ = accurateSum(Vp);
+    alphaSeed_ = seeding_->seed(cells, positions, Vp);
 
-    // Seed
-    scalarField alpha(seeding_->seed(cells, positions, Vp));
-    vectorField momentum;
-    vectorField force;
-    if (doU_)
+    seedTime_ = clock.elapsedTime();
+}
+
+
+void Foam::coarseGraining::seedMomentum
+(
+    const labelUList& cells,
+    const vectorField& positions,
+    const scalarField& d,
+    const vectorField& U,
+    const scalarField& nParticle
+)
+{
+    clockTime clock;
+
+    momentumSeed_.setSize(mesh_.nCells());
+    for (direction c = 0; c < vector::nComponents; ++c)
     {
-        momentum.setSize(mesh_.nCells());
-        const vectorField q(Vp*U);
-        for (direction c = 0; c < vector::nComponents; ++c)
-        {
-            momentum.replace(c, seeding_->seed(cells, positions, q.component(c)));
-        }
+        const particleAmount q(particleAmount::volumeTimes(d, nParticle, U, c));
+        momentumSum_[c] = accurateSum(q);
+        momentumSeed_.replace(c, seeding_->seed(cells, positions, q));
     }
-    if (doF_)
+
+    // The scale of the momentum error: sum(V_p |u_p|), summed as gSum does
+    const particleAmount Vp(particleAmount::volume(d, nParticle));
+    momentumScale_ = 0;
+    forAll(U, i)
     {
-        force.setSize(mesh_.nCells());
-        for (direction c = 0; c < vector::nComponents; ++c)
-        {
-            force.replace(c, seeding_->seed(cells, positions, -f.component(c)));
-        }
+        momentumScale_ += Vp[i]*mag(U[i]);
     }
-    const scalar seedTime = clock.timeIncrement();
+    reduce(momentumScale_, sumOp<scalar>());
+    seededU_ = true;
+
+    seedTime_ += clock.elapsedTime();
+}
+
+
+void Foam::coarseGraining::seedForce
+(
+    const labelUList& cells,
+    const vectorField& positions,
+    const vectorField& f
+)
+{
+    clockTime clock;
+
+    forceSeed_.setSize(mesh_.nCells());
+    for (direction c = 0; c < vector::nComponents; ++c)
+    {
+        forceSum_[c] = -accurateSum(particleAmount::component(f, c));
+        forceSeed_.replace
+        (
+            c,
+            seeding_->seed(cells, positions, particleAmount::component(f, c, true))
+        );
+    }
+    forceScale_ = 0;
+    for (const vector& fi : f)
+    {
+        forceScale_ += mag(fi);
+    }
+    reduce(forceScale_, sumOp<scalar>());
+    seededF_ = true;
+
+    seedTime_ += clock.elapsedTime();
+}
+
+
+void Foam::coarseGraining::seedCellForce(const vectorField& cellForce)
+{
+    forceSum_ = accurateSum(cellForce);
+    forceScale_ = gSum(mag(cellForce));
+    forceSeed_ = cellForce/mesh_.V().field();
+    seededF_ = true;
+}
+
+
+void Foam::coarseGraining::finish
+(
+    const labelUList& cells,
+    const scalarField& d,
+    runSummary& summary
+)
+{
+    clockTime clock;
+
+    scalarField& alpha = alphaSeed_;
+    vectorField& momentum = momentumSeed_;
+    vectorField& force = forceSeed_;
+    const bool doU = seededU_;
+    const bool doF = seededF_;
 
     // Smooth
     dictionary fields;
@@ -505,7 +593,7 @@ void Foam::coarseGraining::aggregate
         fields.set(nf++, &alpha);
         for (direction c = 0; c < vector::nComponents; ++c)
         {
-            if (doU_)
+            if (doU)
             {
                 parts.set(c, new scalarField(momentum.component(c)));
                 fields.set(nf++, &parts[c]);
@@ -513,7 +601,7 @@ void Foam::coarseGraining::aggregate
         }
         for (direction c = 0; c < vector::nComponents; ++c)
         {
-            if (doF_)
+            if (doF)
             {
                 parts.set(3 + c, new scalarField(force.component(c)));
                 fields.set(nf++, &parts[3 + c]);
@@ -525,7 +613,7 @@ void Foam::coarseGraining::aggregate
         label j = 1;
         for (direction c = 0; c < vector::nComponents; ++c)
         {
-            if (doU_)
+            if (doU)
             {
                 momentum.replace(c, parts[c]);
                 nIterU += it[j++];
@@ -533,7 +621,7 @@ void Foam::coarseGraining::aggregate
         }
         for (direction c = 0; c < vector::nComponents; ++c)
         {
-            if (doF_)
+            if (doF)
             {
                 force.replace(c, parts[3 + c]);
                 nIterF += it[j++];
@@ -570,7 +658,7 @@ void Foam::coarseGraining::aggregate
     }
     {
         dictionary a;
-        report(a, alpha, sumVp, sumVp);
+        report(a, alpha, volumeSum_, volumeSum_);
         a.add("iterations", nIter);
         a.add("solverNegativesRemoved", clipped);
 
@@ -612,7 +700,7 @@ void Foam::coarseGraining::aggregate
         );
     };
 
-    if (doU_)
+    if (doU)
     {
         const label it = nIterU;
 
@@ -657,8 +745,8 @@ void Foam::coarseGraining::aggregate
 
         // Conservation of what is written: sum(eps_s U V)
         dictionary u;
-        const vector pSum(accurateSum(Vp*U));
-        const scalar scale = gSum(Vp*mag(U));
+        const vector& pSum = momentumSum_;
+        const scalar scale = momentumScale_;
         const vector integral(accurateSum(alpha*V*Uc));
         u.add("momentumIntegral", toList(integral));
         u.add("momentumParticleSum", toList(pSum));
@@ -670,16 +758,16 @@ void Foam::coarseGraining::aggregate
         fields.add(UName(), u);
     }
 
-    if (doF_)
+    if (doF)
     {
         const label it = nIterF;
 
         dictionary fd;
         const vector integral(accurateSum(force*mesh_.V().field()));
-        const vector fSum(-accurateSum(f));
+        const vector& fSum = forceSum_;
         fd.add("integral", toList(integral));
         fd.add("particleSum", toList(fSum));
-        fd.add("relativeError", mag(integral - fSum)/max(gSum(mag(f)), VSMALL));
+        fd.add("relativeError", mag(integral - fSum)/max(forceScale_, VSMALL));
         fd.add("iterations", it);
 
         FPtr_.reset(makeVol(FName(), dimForce/dimVolume));
@@ -717,14 +805,42 @@ void Foam::coarseGraining::aggregate
     summary.add("fields", fields);
 
     dictionary& timing = summary.subDictOrAdd("timing");
-    timing.add("seed", seedTime);
+    timing.add("seed", seedTime_);
     timing.add("smooth", clock.timeIncrement());
+
+    alphaSeed_.clear();
+    momentumSeed_.clear();
+    forceSeed_.clear();
 }
 
 
 void Foam::coarseGraining::aggregate
 (
-    const particleCloud& cloud,
+    const labelUList& cells,
+    const vectorField& positions,
+    const scalarField& d,
+    const vectorField& U,
+    const vectorField& f,
+    runSummary& summary,
+    const scalarField& nParticle
+)
+{
+    seedVolume(cells, positions, d, nParticle);
+    if (doU_)
+    {
+        seedMomentum(cells, positions, d, U, nParticle);
+    }
+    if (doF_)
+    {
+        seedForce(cells, positions, f);
+    }
+    finish(cells, d, summary);
+}
+
+
+void Foam::coarseGraining::aggregate
+(
+    particleCloud& cloud,
     runSummary& summary
 )
 {
@@ -746,18 +862,26 @@ void Foam::coarseGraining::aggregate
             << " has no f file" << exit(FatalError);
     }
 
-    const vectorField none;
-    aggregate
-    (
-        cloud.cells(),
-        cloud.positions(),
-        cloud.d(),
-        doU_ ? cloud.U() : none,
-        doF_ ? cloud.f() : none,
-        summary,
-        cloud.nParticle()
-    );
+    // One particle field beside x and d at a time: U read, seeded and
+    // freed, then f
+    const labelList& cells = cloud.cells();
+    const vectorField& x = cloud.positions();
+    seedVolume(cells, x, cloud.d(), cloud.nParticle());
+    if (doU_)
+    {
+        cloud.readU();
+        seedMomentum(cells, x, cloud.d(), cloud.U(), cloud.nParticle());
+        cloud.clearU();
+    }
+    if (doF_)
+    {
+        cloud.readF();
+        seedForce(cells, x, cloud.f());
+        cloud.clearF();
+    }
+    finish(cells, cloud.d(), summary);
 }
+
 
 
 bool Foam::coarseGraining::computes(const word& name) const

@@ -142,6 +142,21 @@ class coarseGraining
         //  together)
         mutable PtrList<volScalarField> work_;
 
+        //- The aggregation in progress: the seeded densities (before
+        //  smoothing), which of U and F were seeded, and the sums of what
+        //  was seeded (the smoothed fields' conservation references)
+        scalarField alphaSeed_;
+        vectorField momentumSeed_;
+        vectorField forceSeed_;
+        bool seededU_;
+        bool seededF_;
+        scalar volumeSum_;
+        vector momentumSum_;
+        scalar momentumScale_;
+        vector forceSum_;
+        scalar forceScale_;
+        scalar seedTime_;
+
 
     // Private Member Functions
 
@@ -228,11 +243,56 @@ public:
             label smooth(vectorField& psi, const surfaceScalarField& Df) const;
 
 
-        // Aggregation
+        // Aggregation in steps: seedVolume, then any of seedMomentum,
+        // seedForce or seedCellForce, then finish.  Each seeding step reads
+        // its particle field once and keeps only cell fields, so a caller
+        // can free a particle field before it reads the next one.
+        // nParticle (particles per parcel, empty: one) weights each
+        // particle's volume and momentum.
 
-            //- Seed and smooth the requested fields from owned particles;
-            //  nParticle (particles per parcel, empty: one) weights each
-            //  particle's volume and momentum
+            //- Start an aggregation: seed the particle volumes
+            void seedVolume
+            (
+                const labelUList& cells,
+                const vectorField& positions,
+                const scalarField& d,
+                const scalarField& nParticle = scalarField::null()
+            );
+
+            //- Seed the momentum V_p u_p, one component at a time
+            void seedMomentum
+            (
+                const labelUList& cells,
+                const vectorField& positions,
+                const scalarField& d,
+                const vectorField& U,
+                const scalarField& nParticle = scalarField::null()
+            );
+
+            //- Seed the force on the fluid from the particles: -f_p, with
+            //  f_p the fluid's force on each particle [N]
+            void seedForce
+            (
+                const labelUList& cells,
+                const vectorField& positions,
+                const vectorField& f
+            );
+
+            //- Seed the force on the fluid from a force per cell [N]
+            //  already deposited (a solver's momentum source over its time
+            //  step); it is divided by the cell volume, not re-seeded
+            void seedCellForce(const vectorField& cellForce);
+
+            //- Smooth what was seeded (diffusivity from the particles'
+            //  cells and diameters), derive U, report into the summary
+            void finish
+            (
+                const labelUList& cells,
+                const scalarField& d,
+                runSummary& summary
+            );
+
+            //- Seed and smooth the requested fields from owned particles
             void aggregate
             (
                 const labelUList& cells,
@@ -244,8 +304,9 @@ public:
                 const scalarField& nParticle = scalarField::null()
             );
 
-            //- Aggregate a particle cloud
-            void aggregate(const particleCloud& cloud, runSummary& summary);
+            //- Aggregate a particle cloud, reading its U and then its f
+            //  one at a time (each freed once seeded)
+            void aggregate(particleCloud& cloud, runSummary& summary);
 
             const volScalarField& alpha() const { return alphaPtr_(); }
             const volVectorField& U() const { return UPtr_(); }

@@ -258,6 +258,7 @@ Foam::particleCloud::particleCloud
     name_(cloudName),
     dir_(cloudDir(mesh.time(), cloudName)),
     nTotal_(0),
+    nLocal_(0),
     nDropped_(0),
     droppedVolume_(0),
     hasU_(false),
@@ -458,6 +459,7 @@ void Foam::particleCloud::readX
     readField(word("d"), true, d);
 
     nTotal_ = x.size();
+    nLocal_ = nTotal_;
 
     checkLength("d", d.size(), nTotal_);
     checkPositive("d", d);
@@ -503,27 +505,50 @@ void Foam::particleCloud::readX
     x.clear();
     d.clear();
 
-    if (readU)
-    {
-        vectorField U;
-        hasU_ = readField(word("U"), false, U);
-        if (hasU_)
-        {
-            checkLength("U", U.size(), nTotal_);
-            U_ = subset(U, index_);
-        }
-    }
-    if (readF)
-    {
-        vectorField f;
-        hasF_ = readField(word("f"), false, f);
-        if (hasF_)
-        {
-            checkLength("f", f.size(), nTotal_);
-            f_ = subset(f, index_);
-        }
-    }
+    // U and f are read on demand (readU, readF), one at a time
+    hasU_ = readU && returnReduce(isFile(dir_/"U"), orOp<bool>());
+    hasF_ = readF && returnReduce(isFile(dir_/"f"), orOp<bool>());
     readTime_ += clock.timeIncrement();
+}
+
+
+template<class Type>
+void Foam::particleCloud::readOwned
+(
+    const word& fieldName,
+    Field<Type>& values
+)
+{
+    clockTime clock;
+
+    if (cloudFormat_ == "x" && !decomposed_)
+    {
+        // The whole cloud's file: keep the owned entries
+        Field<Type> all;
+        readFile(dir_/fieldName, false, all);
+        checkLength(fieldName, all.size(), nTotal_);
+        if (index_.size() == all.size())
+        {
+            values.transfer(all);
+        }
+        else
+        {
+            values = subset(all, index_);
+        }
+    }
+    else
+    {
+        // This rank's part (a native cloud, or a decomposed x cloud whose
+        // handed-on particles follow them to their owners)
+        readFile(dir_/fieldName, false, values);
+        checkLength(fieldName, values.size(), nLocal_);
+        if (cloudFormat_ == "x")
+        {
+            keepOwned(values);
+        }
+    }
+
+    readTime_ += clock.elapsedTime();
 }
 
 
@@ -545,6 +570,24 @@ template bool Foam::particleCloud::readFile<Foam::vector>
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+void Foam::particleCloud::readU()
+{
+    if (hasU_)
+    {
+        readOwned(word("U"), U_);
+    }
+}
+
+
+void Foam::particleCloud::readF()
+{
+    if (hasF_)
+    {
+        readOwned(word("f"), f_);
+    }
+}
+
 
 Foam::tmp<Foam::scalarField> Foam::particleCloud::volumes() const
 {

@@ -93,13 +93,18 @@ class particleCloud
         //- Number of particles in the files
         label nTotal_;
 
+        //- Number of particles in the files this rank reads (its part of a
+        //  decomposed or native cloud, else the whole cloud)
+        label nLocal_;
+
         //- Number of particles dropped (outside the mesh)
         label nDropped_;
 
         //- Volume of the dropped particles
         scalar droppedVolume_;
 
-        //- Input index of each owned particle
+        //- Input index of each owned particle (empty for a decomposed x
+        //  cloud: its parts have no common input order)
         labelList index_;
 
         //- Host cell of each owned particle
@@ -135,6 +140,12 @@ class particleCloud
         //- Decomposed x cloud: particles (all ranks) that the rank they
         //  were written to did not find, sent to every rank to locate
         label nHandedOn_;
+
+        //- Decomposed x cloud: the entries of this rank's part it hands on
+        //  (increasing), and those of all ranks' handed-on particles
+        //  (concatenated in rank order) that it owns
+        labelList away_;
+        labelList gained_;
 
 
     // Private Member Functions
@@ -175,6 +186,16 @@ class particleCloud
             const bool dropOutside,
             const bool latticeSearch
         );
+
+        //- The owned particles' values of a per-particle file (U, f) of
+        //  the cloud: the whole cloud's file subset, or this rank's part
+        template<class Type>
+        void readOwned(const word& fieldName, Field<Type>& values);
+
+        //- Decomposed x cloud: the values of this rank's part without the
+        //  particles it hands on, followed by those it was handed
+        template<class Type>
+        void keepOwned(List<Type>& values) const;
 
         //- Read this rank's part of a decomposed x cloud
         //  (processor<N>/<time>/lagrangian/<cloud>/): particles located
@@ -269,9 +290,12 @@ public:
 
     // Constructors
 
-        //- Read, validate and locate the cloud at the mesh's current time.
-        //  Particles outside the mesh are a fatal error, or are dropped
-        //  with a warning when dropOutside.
+        //- Read, validate and locate the cloud at the mesh's current time:
+        //  positions, diameters (and nParticle); U and f (if readU, readF
+        //  and the files exist) are read later by readU(), readF(), so
+        //  that a caller holds one of them at a time.  Particles outside
+        //  the mesh are a fatal error, or are dropped with a warning when
+        //  dropOutside.
         particleCloud
         (
             const fvMesh& mesh,
@@ -327,8 +351,21 @@ public:
 
         //- Particles per parcel (empty: one each)
         const scalarField& nParticle() const { return nParticle_; }
+        //- The cloud has U (f) files (and the constructor was asked to
+        //  read them)
         bool hasU() const { return hasU_; }
         bool hasF() const { return hasF_; }
+
+        //- Read the owned velocities (forces), if the cloud has them; on
+        //  every rank (collective)
+        void readU();
+        void readF();
+
+        //- Free them
+        void clearU() { U_.clear(); }
+        void clearF() { f_.clear(); }
+
+        //- The owned velocities (forces) read by readU() (readF())
         const vectorField& U() const { return U_; }
         const vectorField& f() const { return f_; }
 

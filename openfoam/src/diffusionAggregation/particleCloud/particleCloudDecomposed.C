@@ -51,32 +51,56 @@ static Field<Type> allGather(const Field<Type>& mine)
     return all;
 }
 
-// a[ia] followed by b[ib]
+// values without the entries at the increasing indices skip, followed by
+// extra[take]: in place, reallocated only when the size changes
 template<class Type>
-static List<Type> join
+static void compactAppend
 (
-    const UList<Type>& a,
-    const labelUList& ia,
-    const UList<Type>& b,
-    const labelUList& ib
+    List<Type>& values,
+    const labelUList& skip,
+    const UList<Type>& extra,
+    const labelUList& take
 )
 {
-    List<Type> result(ia.size() + ib.size());
-    forAll(ia, i)
+    label k = 0;
+    label s = 0;
+    forAll(values, i)
     {
-        result[i] = a[ia[i]];
+        if (s < skip.size() && skip[s] == i)
+        {
+            ++s;
+            continue;
+        }
+        values[k++] = values[i];
     }
-    forAll(ib, i)
+    if (k + take.size() != values.size())
     {
-        result[ia.size() + i] = b[ib[i]];
+        values.setSize(k + take.size());
     }
-    return result;
+    forAll(take, j)
+    {
+        values[k + j] = extra[take[j]];
+    }
 }
 
 } // End namespace Foam
 
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
+
+template<class Type>
+void Foam::particleCloud::keepOwned(List<Type>& values) const
+{
+    const Field<Type> awayValues
+    (
+        allGather(Field<Type>(values, away_))
+    );
+    compactAppend<Type>(values, away_, awayValues, gained_);
+}
+
+
+template void Foam::particleCloud::keepOwned(List<vector>&) const;
+
 
 void Foam::particleCloud::checkParts(const word& file, const bool here) const
 {
@@ -139,18 +163,17 @@ void Foam::particleCloud::readDecomposedX
         }
     }
 
-    // x and d first (to locate); U and f one at a time afterwards, each
-    // reduced to the owned particles at once: at most one full optional
-    // list is held beside the owned ones
+    // x and d only (to locate and seed the volume): U and f are read later,
+    // one at a time (keepOwned).  The owned particles are kept in place.
     vectorField x;
     scalarField d;
     readFile(dir_/"x", true, x, &format_);
     readFile(dir_/"d", true, d);
-    const label n = x.size();
+    nLocal_ = x.size();
 
-    checkLength("d", d.size(), n);
+    checkLength("d", d.size(), nLocal_);
     checkPositive("d", d);
-    nTotal_ = returnReduce(n, sumOp<label>());
+    nTotal_ = returnReduce(nLocal_, sumOp<label>());
     readTime_ = clock.timeIncrement();
 
     const cellLocator locator(mesh_, latticeSearch);
@@ -160,20 +183,22 @@ void Foam::particleCloud::readDecomposedX
     }
 
     // Found here by the first nudge: owned here (see cellLocator)
-    DynamicList<label> mine(n);
-    DynamicList<label> away;
+    labelList here(locator.locateLocal(x));
     {
-        const labelList here(locator.locateLocal(x));
+        DynamicList<label> away;
         forAll(here, i)
         {
-            (here[i] >= 0 ? mine : away).append(i);
+            if (here[i] < 0)
+            {
+                away.append(i);
+            }
         }
-        cells_ = labelList(UIndirectList<label>(here, mine));
+        away_.transfer(away);
     }
 
     // The others: to every rank, located there with the full rule
-    vectorField awayX(allGather(vectorField(x, away)));
-    const scalarField awayD(allGather(scalarField(d, away)));
+    vectorField awayX(allGather(vectorField(x, away_)));
+    const scalarField awayD(allGather(scalarField(d, away_)));
     boolList located;
     const labelList awayCells(locator.locate(awayX, located));
     nHandedOn_ = awayX.size();
@@ -181,47 +206,27 @@ void Foam::particleCloud::readDecomposedX
 
     dropOutsideParticles(awayX, awayD, located, dropOutside);
 
-    DynamicList<label> gained;
-    forAll(awayCells, i)
     {
-        if (awayCells[i] >= 0)
+        DynamicList<label> gained;
+        forAll(awayCells, i)
         {
-            gained.append(i);
+            if (awayCells[i] >= 0)
+            {
+                gained.append(i);
+            }
         }
+        gained_.transfer(gained);
     }
 
-    const label nMine = mine.size();
-    cells_.setSize(nMine + gained.size());
-    forAll(gained, i)
-    {
-        cells_[nMine + i] = awayCells[gained[i]];
-    }
-    positions_ = join<vector>(x, mine, awayX, gained);
-    x.clear();
-    d_ = join<scalar>(d, mine, awayD, gained);
-    d.clear();
+    compactAppend<label>(here, away_, awayCells, gained_);
+    compactAppend<vector>(x, away_, awayX, gained_);
+    compactAppend<scalar>(d, away_, awayD, gained_);
+    cells_.transfer(here);
+    positions_.transfer(x);
+    d_.transfer(d);
 
-    if (readU)
-    {
-        vectorField U;
-        hasU_ = returnReduce(readFile(dir_/"U", false, U), orOp<bool>());
-        if (hasU_)
-        {
-            checkLength("U", U.size(), n);
-            U_ = join<vector>(U, mine, allGather(vectorField(U, away)), gained);
-        }
-    }
-    if (readF)
-    {
-        vectorField f;
-        hasF_ = returnReduce(readFile(dir_/"f", false, f), orOp<bool>());
-        if (hasF_)
-        {
-            checkLength("f", f.size(), n);
-            f_ = join<vector>(f, mine, allGather(vectorField(f, away)), gained);
-        }
-    }
-    index_ = identity(cells_.size());
+    hasU_ = readU && returnReduce(isFile(dir_/"U"), orOp<bool>());
+    hasF_ = readF && returnReduce(isFile(dir_/"f"), orOp<bool>());
 
     reduce(nDropped_, maxOp<label>());
     readTime_ += clock.timeIncrement();

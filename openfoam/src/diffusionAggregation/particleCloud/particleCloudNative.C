@@ -171,6 +171,7 @@ void Foam::particleCloud::readNative(const bool readU)
     checkNative(cloud);
 
     const label n = cloud.size();
+    nLocal_ = n;
     nTotal_ = returnReduce(n, sumOp<label>());
     index_ = identity(n);
     cells_.setSize(n);
@@ -195,14 +196,8 @@ void Foam::particleCloud::readNative(const bool readU)
         checkPositive("nParticle", nParticle_);
     }
 
-    if (readU)
-    {
-        hasU_ = returnReduce(readFile(dir_/"U", false, U_), orOp<bool>());
-        if (hasU_)
-        {
-            checkLength("U", U_.size(), n);
-        }
-    }
+    // U is read on demand (readU)
+    hasU_ = readU && returnReduce(isFile(dir_/"U"), orOp<bool>());
 
     search_ = "cloud";
     readTime_ = clock.timeIncrement();

@@ -44,7 +44,7 @@ Foam::tmp<Foam::scalarField> Foam::seedingModels::centroid::seed
 (
     const labelUList& cells,
     const vectorField& positions,
-    const scalarField& q
+    const particleAmount& q
 ) const
 {
     auto tdensity = tmp<scalarField>::New(mesh_.nCells(), Zero);

@@ -223,7 +223,7 @@ Foam::tmp<Foam::scalarField> Foam::seedingModels::firstMoment::seed
 (
     const labelUList& cells,
     const vectorField& positions,
-    const scalarField& q
+    const particleAmount& q
 ) const
 {
     auto tdensity = tmp<scalarField>::New(mesh_.nCells(), Zero);
@@ -247,12 +247,13 @@ Foam::tmp<Foam::scalarField> Foam::seedingModels::firstMoment::seed
 
         weights(celli, d, faces, w);
 
-        scalar kept = q[i];
+        const scalar qi = q[i];
+        scalar kept = qi;
         forAll(faces, k)
         {
             if (w[k] <= 0) continue;
             const label facei = faces[k];
-            const scalar dq = w[k]*q[i];
+            const scalar dq = w[k]*qi;
             kept -= dq;
             if (mesh_.isInternalFace(facei))
             {

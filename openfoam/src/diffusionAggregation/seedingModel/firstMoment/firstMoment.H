@@ -120,7 +120,7 @@ public:
         (
             const labelUList& cells,
             const vectorField& positions,
-            const scalarField& q
+            const particleAmount& q
         ) const;
 };
 

@@ -79,7 +79,7 @@ Foam::tmp<Foam::scalarField> Foam::seedingModels::gaussianKernel::seed
 (
     const labelUList& cells,
     const vectorField& positions,
-    const scalarField& q
+    const particleAmount& q
 ) const
 {
     auto tdensity = tmp<scalarField>::New(mesh_.nCells(), Zero);
@@ -150,10 +150,11 @@ Foam::tmp<Foam::scalarField> Foam::seedingModels::gaussianKernel::seed
             front.transfer(next);
         }
 
+        const scalar qi = q[i];
         if (found.empty())
         {
             // Host centre beyond the cut-off (cells larger than 3 sigma)
-            density[cells[i]] += q[i]/V[cells[i]];
+            density[cells[i]] += qi/V[cells[i]];
             continue;
         }
 
@@ -168,7 +169,7 @@ Foam::tmp<Foam::scalarField> Foam::seedingModels::gaussianKernel::seed
         }
         forAll(found, k)
         {
-            density[found[k]] += q[i]*weight[k]/norm;
+            density[found[k]] += qi*weight[k]/norm;
         }
     }
 

@@ -111,7 +111,7 @@ public:
         (
             const labelUList& cells,
             const vectorField& positions,
-            const scalarField& q
+            const particleAmount& q
         ) const;
 };
 

@@ -28,6 +28,7 @@ SourceFiles
 #include "fvMesh.H"
 #include "dictionary.H"
 #include "runTimeSelectionTables.H"
+#include "particleAmount.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -112,7 +113,7 @@ public:
         (
             const labelUList& cells,
             const vectorField& positions,
-            const scalarField& q
+            const particleAmount& q
         ) const = 0;
 };
 
