@@ -402,6 +402,9 @@ def mesh_signature(case: PathLike) -> tuple[int, str]:
 def read_vol_field(path: PathLike, n_cells: int | None = None) -> np.ndarray:
     """Read the cell values (``internalField``) of a ``volScalarField`` or ``volVectorField``.
 
+    Also their ``::Internal`` (``DimensionedField``) forms, whose cell values are ``value``:
+    e.g. a cloud's momentum source ``<time>/kinematicCloud:UTrans``.
+
     Parameters
     ----------
     path
@@ -422,13 +425,19 @@ def read_vol_field(path: PathLike, n_cells: int | None = None) -> np.ndarray:
     """
     scanner, header = _open(path)
     cls = header.get("class", "")
-    if cls not in VOL_CLASSES:
-        raise scanner.error(f"class {cls!r} is not one of {', '.join(VOL_CLASSES)}")
-    kind = VOL_CLASSES[cls]
+    internal = cls.endswith("::Internal")
+    if cls.removesuffix("::Internal") not in VOL_CLASSES:
+        raise scanner.error(
+            f"class {cls!r} is not one of {', '.join(VOL_CLASSES)} (or their ::Internal)"
+        )
+    kind = VOL_CLASSES[cls.removesuffix("::Internal")]
+    # a DimensionedField (volVectorField::Internal: a cloud's momentum source) has no
+    # boundary: its cell values are the entry "value"
+    entry = "value" if internal else "internalField"
     while True:
         if scanner.at_end():
-            raise scanner.error("no internalField entry")
-        if scanner.word() == "internalField":
+            raise scanner.error(f"no {entry} entry")
+        if scanner.word() == entry:
             break
         scanner.skip_entry()
     how = scanner.word()

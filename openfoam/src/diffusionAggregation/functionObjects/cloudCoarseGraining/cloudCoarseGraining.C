@@ -15,6 +15,7 @@ License
 #include "basicKinematicCollidingParcel.H"
 #include "basicKinematicMPPICParcel.H"
 #include "Cloud.H"
+#include "KinematicCloud.H"
 #include "runSummary.H"
 #include "addToRunTimeSelectionTable.H"
 
@@ -41,7 +42,8 @@ namespace functionObjects
 namespace Foam
 {
 
-// The owned parcels of a cloud of parcel type ParcelType, if it is one
+// The owned parcels of a kinematic cloud of parcel type ParcelType, if it
+// is one, and its momentum source (null if the cloud is not coupled)
 template<class ParcelType>
 static bool collect
 (
@@ -50,10 +52,12 @@ static bool collect
     vectorField& positions,
     scalarField& d,
     vectorField& U,
-    scalarField& nParticle
+    scalarField& nParticle,
+    const DimensionedField<vector, volMesh>*& UTrans
 )
 {
-    const auto* parcels = dynamic_cast<const Cloud<ParcelType>*>(&c);
+    const auto* parcels =
+        dynamic_cast<const KinematicCloud<Cloud<ParcelType>>*>(&c);
     if (!parcels)
     {
         return false;
@@ -74,6 +78,7 @@ static bool collect
         nParticle[i] = p.nParticle();
         ++i;
     }
+    UTrans = parcels->solution().coupled() ? &parcels->UTrans() : nullptr;
     return true;
 }
 
@@ -89,7 +94,8 @@ Foam::functionObjects::cloudCoarseGraining::cloudCoarseGraining
     const dictionary& dict
 )
 :
-    fvMeshFunctionObject(name, runTime, dict)
+    fvMeshFunctionObject(name, runTime, dict),
+    autoF_(true)
 {
     read(dict);
 }
@@ -101,17 +107,13 @@ bool Foam::functionObjects::cloudCoarseGraining::read(const dictionary& dict)
 {
     fvMeshFunctionObject::read(dict);
 
+    // Default outputs: alpha and U, and F when the cloud is coupled (known
+    // once the cloud is found)
     dictionary keys(dict);
-    if (!keys.found("outputs"))
+    autoF_ = !keys.found("outputs");
+    if (autoF_)
     {
-        keys.add("outputs", wordList({"alpha", "U"}));
-    }
-    if (keys.get<wordList>("outputs").found("F"))
-    {
-        FatalIOErrorInFunction(dict)
-            << "outputs: F needs the fluid force on each parcel, which a"
-            << " solver's cloud does not hold; use (alpha U)"
-            << exit(FatalIOError);
+        keys.add("outputs", wordList({"alpha", "U", "F"}));
     }
 
     Info<< type() << " " << name() << ":" << nl;
@@ -145,20 +147,38 @@ bool Foam::functionObjects::cloudCoarseGraining::write()
     scalarField d;
     vectorField U;
     scalarField nParticle;
+    const DimensionedField<vector, volMesh>* UTrans = nullptr;
     if
     (
         !collect<basicKinematicCollidingParcel>
         (
-            *c, cells, positions, d, U, nParticle
+            *c, cells, positions, d, U, nParticle, UTrans
         )
-     && !collect<basicKinematicMPPICParcel>(*c, cells, positions, d, U, nParticle)
-     && !collect<basicKinematicParcel>(*c, cells, positions, d, U, nParticle)
+     && !collect<basicKinematicMPPICParcel>
+        (
+            *c, cells, positions, d, U, nParticle, UTrans
+        )
+     && !collect<basicKinematicParcel>
+        (
+            *c, cells, positions, d, U, nParticle, UTrans
+        )
     )
     {
         FatalErrorInFunction
             << "Cloud " << cloudName << " (" << c->type() << ") is not a"
-            << " cloud of basicKinematicParcel, basicKinematicCollidingParcel"
-            << " or basicKinematicMPPICParcel" << exit(FatalError);
+            << " kinematic cloud of basicKinematicParcel,"
+            << " basicKinematicCollidingParcel or basicKinematicMPPICParcel"
+            << exit(FatalError);
+    }
+
+    const bool doF = aggregator_->needF() && (UTrans || !autoF_);
+    if (doF && !UTrans)
+    {
+        FatalErrorInFunction
+            << "outputs asks for F but the cloud " << cloudName << " is not"
+            << " coupled (solution { coupled false; } in constant/"
+            << cloudName << "Properties): it exerts no force on the fluid"
+            << exit(FatalError);
     }
 
     clockTime clock;
@@ -175,17 +195,19 @@ bool Foam::functionObjects::cloudCoarseGraining::write()
     particles.add("format", word("registry"));
     summary.add("particles", particles);
 
-    const vectorField none;
-    aggregator_->aggregate
-    (
-        cells,
-        positions,
-        d,
-        U,
-        none,
-        summary,
-        nParticle
-    );
+    aggregator_->seedVolume(cells, positions, d, nParticle);
+    if (aggregator_->needU())
+    {
+        aggregator_->seedMomentum(cells, positions, d, U, nParticle);
+    }
+    if (doF)
+    {
+        // The force the parcels exerted on the fluid over the last step
+        // [N per cell]: the momentum they gave it over the time step, as in
+        // the explicit part of KinematicCloud::SU
+        aggregator_->seedCellForce(UTrans->field()/time_.deltaTValue());
+    }
+    aggregator_->finish(cells, d, summary);
     aggregator_->write();
     summary.subDictOrAdd("timing").add("total", clock.elapsedTime());
     summary.add("peakMemoryMB", runSummary::peakMemoryPerRank());

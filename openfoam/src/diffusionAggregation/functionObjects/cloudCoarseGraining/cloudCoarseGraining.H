@@ -19,14 +19,30 @@ Description
     MPPICFoam, icoUncoupledKinematicParcelFoam ...): the cloud is taken from
     the object registry with each parcel's host cell, position, d, U and
     nParticle, aggregated by coarseGraining exactly as diffusionAggregate does
-    (same dictionary keys), and alpha.<cloud> and U.<cloud> are written beside
-    the solver's fields, with a JSON summary in
+    (same dictionary keys), and alpha.<cloud>, U.<cloud> and F.<cloud> are
+    written beside the solver's fields, with a JSON summary in
     postProcessing/<name>/<time>/summary.json.  The solver's own fields are
     only read.
 
+    F.<cloud> [N/m^3] is the force per unit volume the parcels exert on the
+    fluid, smoothed with the same diffusivity as alpha and U: the cloud's
+    momentum source UTrans (the momentum the parcels gave each cell's fluid
+    over the last time step, kg m/s) over V*deltaT, i.e. the explicit part
+    of KinematicCloud::SU, with its sign (positive along the force on the
+    fluid; a settling parcel drags the fluid down).  UTrans is already a
+    per-cell (PCM) deposit, so it is smoothed but not re-seeded: the seeding
+    model applies to alpha and U only.  With "U semiImplicit" (the DPMFoam
+    and MPPICFoam tutorials) the solver adds to it the implicit part
+    -UCoeff/(V deltaT) (U_new - U), which depends on the fluid velocity it
+    is solving for; F does not contain it (it vanishes as the coupling
+    converges, and the explicit part is what the parcels saw).  A cloud with
+    "coupled false" exerts no force: F is not written by default, and an
+    explicit outputs entry with F is an error.  deltaT is the step the
+    cloud was evolved over (the function object runs before the next
+    step's time step is set).
+
     Parcel types: basicKinematicParcel, basicKinematicCollidingParcel
-    (DPMFoam) and basicKinematicMPPICParcel (MPPICFoam).  A solver's cloud
-    holds no per-parcel fluid force, so F is not an output here.
+    (DPMFoam) and basicKinematicMPPICParcel (MPPICFoam).
 
 Usage
     In system/controlDict:
@@ -39,7 +55,8 @@ Usage
             libs            ("libdiffusionAggregation.so");
             writeControl    writeTime;    // or timeStep; writeInterval N;
             cloud           kinematicCloud;
-            outputs         (alpha U);    // default (alpha U)
+            outputs         (alpha U F);  // default (alpha U F), F only if
+                                          // the cloud is coupled
             bandwidth       3;
             seeding         centroid;
             smoothing       implicitEuler;
@@ -52,7 +69,7 @@ Usage
         Property     | Description                          | Required | Default
         type         | type name: coarseGraining            | yes |
         cloud        | the cloud's name in the registry     | no  | particles
-        outputs      | alpha and/or U                       | no  | (alpha U)
+        outputs      | any of alpha, U, F                   | no  | (alpha U F)
     \endtable
     and the keys of coarseGraining (bandwidth, seeding, smoothing ...).
 
@@ -90,6 +107,9 @@ class cloudCoarseGraining
 
         //- The aggregation
         autoPtr<Foam::coarseGraining> aggregator_;
+
+        //- No outputs given: F only when the cloud is coupled
+        bool autoF_;
 
 
 public:
