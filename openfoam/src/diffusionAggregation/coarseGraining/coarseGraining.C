@@ -37,34 +37,49 @@ static List<scalar> toList(const vector& v)
     return List<scalar>({v.x(), v.y(), v.z()});
 }
 
-// Compensated (Neumaier) sum over all ranks: the conservation checks must
-// measure round-off, not the error of a naive sum over 10^6 cells.
+// Compensated (Neumaier) running sum of this rank's values
+class runningSum
+{
+    scalar sum_ = 0;
+    scalar c_ = 0;
+
+public:
+
+    void add(const scalar v)
+    {
+        const scalar t = sum_ + v;
+        c_ += (mag(sum_) >= mag(v)) ? (sum_ - t) + v : (v - t) + sum_;
+        sum_ = t;
+    }
+
+    //- The sum over all ranks, compensated too
+    scalar total() const
+    {
+        List<scalar> parts(Pstream::nProcs(), Zero);
+        parts[Pstream::myProcNo()] = sum_ + c_;
+        Pstream::gatherList(parts);
+        Pstream::scatterList(parts);
+        runningSum all;
+        for (const scalar v : parts)
+        {
+            all.add(v);
+        }
+        return all.sum_ + all.c_;
+    }
+};
+
+// Compensated sum over all ranks: the conservation checks must measure
+// round-off, not the error of a naive sum over 10^6 cells.
 // Values: a list of scalars or a particleAmount.
 template<class Values>
 static scalar compensatedSum(const Values& values)
 {
-    scalar sum = 0;
-    scalar c = 0;
+    runningSum s;
     for (label i = 0; i < values.size(); ++i)
     {
-        const scalar v = values[i];
-        const scalar t = sum + v;
-        c += (mag(sum) >= mag(v)) ? (sum - t) + v : (v - t) + sum;
-        sum = t;
+        s.add(values[i]);
     }
-    List<scalar> parts(Pstream::nProcs(), Zero);
-    parts[Pstream::myProcNo()] = sum + c;
-    Pstream::gatherList(parts);
-    Pstream::scatterList(parts);
-    scalar total = 0;
-    c = 0;
-    for (const scalar v : parts)
-    {
-        const scalar t = total + v;
-        c += (mag(total) >= mag(v)) ? (total - t) + v : (v - t) + total;
-        total = t;
-    }
-    return total + c;
+    return s.total();
 }
 
 static scalar accurateSum(const UList<scalar>& values)
@@ -462,7 +477,7 @@ Foam::label Foam::coarseGraining::smooth
 void Foam::coarseGraining::seedVolume
 (
     const labelUList& cells,
-    const vectorField& positions,
+    const UList<point>& positions,
     const scalarField& d,
     const scalarField& nParticle
 )
@@ -488,28 +503,65 @@ void Foam::coarseGraining::seedVolume
 void Foam::coarseGraining::seedMomentum
 (
     const labelUList& cells,
-    const vectorField& positions,
+    const UList<point>& positions,
     const scalarField& d,
-    const vectorField& U,
-    const scalarField& nParticle
+    const scalarField& nParticle,
+    const vectorChunks& U
 )
 {
     clockTime clock;
 
+    // One deposit per component, added to chunk by chunk
+    PtrList<scalarField> cell(vector::nComponents);
+    PtrList<scalarField> face(vector::nComponents);
+    List<runningSum> sums(vector::nComponents);
+    for (direction c = 0; c < vector::nComponents; ++c)
+    {
+        cell.set(c, new scalarField);
+        face.set(c, new scalarField);
+        seeding_->accumulators(cell[c], face[c]);
+    }
+    // The scale of the momentum error: sum(V_p |u_p|), summed as gSum does
+    momentumScale_ = 0;
+
+    const bool weighted = nParticle.size();
+    U
+    (
+        [&](const UList<vector>& Ui, const label start)
+        {
+            const label m = Ui.size();
+            const SubList<label> ci(cells, m, start);
+            const SubList<point> xi(positions, m, start);
+            const SubList<scalar> di(d, m, start);
+            const SubList<scalar> ni
+            (
+                nParticle, weighted ? m : 0, weighted ? start : 0
+            );
+            for (direction c = 0; c < vector::nComponents; ++c)
+            {
+                const particleAmount q
+                (
+                    particleAmount::volumeTimes(di, ni, Ui, c)
+                );
+                for (label i = 0; i < m; ++i)
+                {
+                    sums[c].add(q[i]);
+                }
+                seeding_->deposit(ci, xi, q, cell[c], face[c]);
+            }
+            const particleAmount Vp(particleAmount::volume(di, ni));
+            forAll(Ui, i)
+            {
+                momentumScale_ += Vp[i]*mag(Ui[i]);
+            }
+        }
+    );
+
     momentumSeed_.setSize(mesh_.nCells());
     for (direction c = 0; c < vector::nComponents; ++c)
     {
-        const particleAmount q(particleAmount::volumeTimes(d, nParticle, U, c));
-        momentumSum_[c] = accurateSum(q);
-        momentumSeed_.replace(c, seeding_->seed(cells, positions, q));
-    }
-
-    // The scale of the momentum error: sum(V_p |u_p|), summed as gSum does
-    const particleAmount Vp(particleAmount::volume(d, nParticle));
-    momentumScale_ = 0;
-    forAll(U, i)
-    {
-        momentumScale_ += Vp[i]*mag(U[i]);
+        momentumSum_[c] = sums[c].total();
+        momentumSeed_.replace(c, seeding_->density(cell[c], face[c]));
     }
     reduce(momentumScale_, sumOp<scalar>());
     seededU_ = true;
@@ -518,34 +570,96 @@ void Foam::coarseGraining::seedMomentum
 }
 
 
+void Foam::coarseGraining::seedMomentum
+(
+    const labelUList& cells,
+    const UList<point>& positions,
+    const scalarField& d,
+    const vectorField& U,
+    const scalarField& nParticle
+)
+{
+    seedMomentum
+    (
+        cells, positions, d, nParticle,
+        [&U](const vectorChunk& receive) { receive(U, 0); }
+    );
+}
+
+
 void Foam::coarseGraining::seedForce
 (
     const labelUList& cells,
-    const vectorField& positions,
-    const vectorField& f
+    const UList<point>& positions,
+    const vectorChunks& f
 )
 {
     clockTime clock;
 
+    PtrList<scalarField> cell(vector::nComponents);
+    PtrList<scalarField> face(vector::nComponents);
+    List<runningSum> sums(vector::nComponents);
+    for (direction c = 0; c < vector::nComponents; ++c)
+    {
+        cell.set(c, new scalarField);
+        face.set(c, new scalarField);
+        seeding_->accumulators(cell[c], face[c]);
+    }
+    forceScale_ = 0;
+
+    f
+    (
+        [&](const UList<vector>& fi, const label start)
+        {
+            const label m = fi.size();
+            const SubList<label> ci(cells, m, start);
+            const SubList<point> xi(positions, m, start);
+            for (direction c = 0; c < vector::nComponents; ++c)
+            {
+                const particleAmount fc(particleAmount::component(fi, c));
+                for (label i = 0; i < m; ++i)
+                {
+                    sums[c].add(fc[i]);
+                }
+                seeding_->deposit
+                (
+                    ci, xi, particleAmount::component(fi, c, true),
+                    cell[c], face[c]
+                );
+            }
+            for (const vector& v : fi)
+            {
+                forceScale_ += mag(v);
+            }
+        }
+    );
+
+    // The force on the fluid, -f_p
     forceSeed_.setSize(mesh_.nCells());
     for (direction c = 0; c < vector::nComponents; ++c)
     {
-        forceSum_[c] = -accurateSum(particleAmount::component(f, c));
-        forceSeed_.replace
-        (
-            c,
-            seeding_->seed(cells, positions, particleAmount::component(f, c, true))
-        );
-    }
-    forceScale_ = 0;
-    for (const vector& fi : f)
-    {
-        forceScale_ += mag(fi);
+        forceSum_[c] = -sums[c].total();
+        forceSeed_.replace(c, seeding_->density(cell[c], face[c]));
     }
     reduce(forceScale_, sumOp<scalar>());
     seededF_ = true;
 
     seedTime_ += clock.elapsedTime();
+}
+
+
+void Foam::coarseGraining::seedForce
+(
+    const labelUList& cells,
+    const UList<point>& positions,
+    const vectorField& f
+)
+{
+    seedForce
+    (
+        cells, positions,
+        [&f](const vectorChunk& receive) { receive(f, 0); }
+    );
 }
 
 
@@ -862,22 +976,32 @@ void Foam::coarseGraining::aggregate
             << " has no f file" << exit(FatalError);
     }
 
-    // One particle field beside x and d at a time: U read, seeded and
-    // freed, then f
+    // Beside x, d and the cells, only a chunk of U, then of f, is held:
+    // each is seeded as it is read
     const labelList& cells = cloud.cells();
     const vectorField& x = cloud.positions();
     seedVolume(cells, x, cloud.d(), cloud.nParticle());
     if (doU_)
     {
-        cloud.readU();
-        seedMomentum(cells, x, cloud.d(), cloud.U(), cloud.nParticle());
-        cloud.clearU();
+        seedMomentum
+        (
+            cells, x, cloud.d(), cloud.nParticle(),
+            [&cloud](const vectorChunk& receive)
+            {
+                cloud.readOwned("U", receive);
+            }
+        );
     }
     if (doF_)
     {
-        cloud.readF();
-        seedForce(cells, x, cloud.f());
-        cloud.clearF();
+        seedForce
+        (
+            cells, x,
+            [&cloud](const vectorChunk& receive)
+            {
+                cloud.readOwned("f", receive);
+            }
+        );
     }
     finish(cells, cloud.d(), summary);
 }

@@ -245,8 +245,8 @@ public:
 
         // Aggregation in steps: seedVolume, then any of seedMomentum,
         // seedForce or seedCellForce, then finish.  Each seeding step reads
-        // its particle field once and keeps only cell fields, so a caller
-        // can free a particle field before it reads the next one.
+        // its particle field once (possibly in chunks) and keeps only cell
+        // fields, so a caller need not hold U and f, or all of either.
         // nParticle (particles per parcel, empty: one) weights each
         // particle's volume and momentum.
 
@@ -254,27 +254,46 @@ public:
             void seedVolume
             (
                 const labelUList& cells,
-                const vectorField& positions,
+                const UList<point>& positions,
                 const scalarField& d,
                 const scalarField& nParticle = scalarField::null()
             );
 
-            //- Seed the momentum V_p u_p, one component at a time
+            //- Seed the momentum V_p u_p, the velocities given in chunks
+            //  (each deposited as it comes; collective)
             void seedMomentum
             (
                 const labelUList& cells,
-                const vectorField& positions,
+                const UList<point>& positions,
+                const scalarField& d,
+                const scalarField& nParticle,
+                const vectorChunks& U
+            );
+
+            //- Seed the momentum V_p u_p
+            void seedMomentum
+            (
+                const labelUList& cells,
+                const UList<point>& positions,
                 const scalarField& d,
                 const vectorField& U,
                 const scalarField& nParticle = scalarField::null()
             );
 
             //- Seed the force on the fluid from the particles: -f_p, with
-            //  f_p the fluid's force on each particle [N]
+            //  f_p the fluid's force on each particle [N], given in chunks
             void seedForce
             (
                 const labelUList& cells,
-                const vectorField& positions,
+                const UList<point>& positions,
+                const vectorChunks& f
+            );
+
+            //- Seed the force on the fluid from the particles' forces f
+            void seedForce
+            (
+                const labelUList& cells,
+                const UList<point>& positions,
                 const vectorField& f
             );
 
@@ -305,7 +324,7 @@ public:
             );
 
             //- Aggregate a particle cloud, reading its U and then its f
-            //  one at a time (each freed once seeded)
+            //  chunk by chunk, each chunk seeded as it is read
             void aggregate(particleCloud& cloud, runSummary& summary);
 
             const volScalarField& alpha() const { return alphaPtr_(); }

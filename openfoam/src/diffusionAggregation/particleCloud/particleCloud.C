@@ -69,11 +69,10 @@ bool Foam::particleCloud::readField
 
 
 template<class Type>
-bool Foam::particleCloud::readFile
+Foam::autoPtr<Foam::IFstream> Foam::particleCloud::openFile
 (
     const fileName& file,
     const bool mandatory,
-    Field<Type>& values,
     IOstream::streamFormat* format
 ) const
 {
@@ -87,10 +86,11 @@ bool Foam::particleCloud::readFile
                 << " d (scalarField of diameters)"
                 << exit(FatalError);
         }
-        return false;
+        return nullptr;
     }
 
-    IFstream is(file);
+    autoPtr<IFstream> isPtr(new IFstream(file));
+    IFstream& is = *isPtr;
     const IOobject io(readHeader(mesh_, is, file));
 
     if (io.headerClassName() != IOField<Type>::typeName)
@@ -124,21 +124,23 @@ bool Foam::particleCloud::readFile
         *format = is.format();
     }
 
-    is >> values;
+    return isPtr;
+}
 
+
+template<class Type>
+void Foam::particleCloud::checkValues
+(
+    const Istream& is,
+    const fileName& file,
+    const UList<Type>& values,
+    const label start
+)
+{
     if (is.bad() || is.fail())
     {
         FatalIOErrorInFunction(is)
             << "Truncated or malformed list in " << file
-            << exit(FatalIOError);
-    }
-
-    // Nothing but the end of the file may follow
-    token tok(is);
-    if (!tok.isPunctuation() && tok.good())
-    {
-        FatalIOErrorInFunction(is)
-            << "Unexpected content after the list in " << file
             << exit(FatalIOError);
     }
 
@@ -147,10 +149,45 @@ bool Foam::particleCloud::readFile
         if (!finiteValue(values[i]))
         {
             FatalIOErrorInFunction(is)
-                << "Non-finite value " << values[i] << " at index " << i
-                << " in " << file << exit(FatalIOError);
+                << "Non-finite value " << values[i] << " at index "
+                << start + i << " in " << file << exit(FatalIOError);
         }
     }
+}
+
+
+void Foam::particleCloud::checkEnd(Istream& is, const fileName& file)
+{
+    // Nothing but the end of the file may follow
+    token tok(is);
+    if (!tok.isPunctuation() && tok.good())
+    {
+        FatalIOErrorInFunction(is)
+            << "Unexpected content after the list in " << file
+            << exit(FatalIOError);
+    }
+}
+
+
+template<class Type>
+bool Foam::particleCloud::readFile
+(
+    const fileName& file,
+    const bool mandatory,
+    Field<Type>& values,
+    IOstream::streamFormat* format
+) const
+{
+    autoPtr<IFstream> isPtr(openFile<Type>(file, mandatory, format));
+    if (!isPtr)
+    {
+        return false;
+    }
+    IFstream& is = *isPtr;
+
+    is >> values;
+    checkValues(is, file, values, 0);
+    checkEnd(is, file);
 
     return true;
 }
@@ -505,50 +542,10 @@ void Foam::particleCloud::readX
     x.clear();
     d.clear();
 
-    // U and f are read on demand (readU, readF), one at a time
+    // U and f are read on demand (readOwned), one at a time
     hasU_ = readU && returnReduce(isFile(dir_/"U"), orOp<bool>());
     hasF_ = readF && returnReduce(isFile(dir_/"f"), orOp<bool>());
     readTime_ += clock.timeIncrement();
-}
-
-
-template<class Type>
-void Foam::particleCloud::readOwned
-(
-    const word& fieldName,
-    Field<Type>& values
-)
-{
-    clockTime clock;
-
-    if (cloudFormat_ == "x" && !decomposed_)
-    {
-        // The whole cloud's file: keep the owned entries
-        Field<Type> all;
-        readFile(dir_/fieldName, false, all);
-        checkLength(fieldName, all.size(), nTotal_);
-        if (index_.size() == all.size())
-        {
-            values.transfer(all);
-        }
-        else
-        {
-            values = subset(all, index_);
-        }
-    }
-    else
-    {
-        // This rank's part (a native cloud, or a decomposed x cloud whose
-        // handed-on particles follow them to their owners)
-        readFile(dir_/fieldName, false, values);
-        checkLength(fieldName, values.size(), nLocal_);
-        if (cloudFormat_ == "x")
-        {
-            keepOwned(values);
-        }
-    }
-
-    readTime_ += clock.elapsedTime();
 }
 
 
@@ -568,26 +565,19 @@ template bool Foam::particleCloud::readFile<Foam::vector>
     const fileName&, const bool, Field<vector>&, IOstream::streamFormat*
 ) const;
 
+// and openFile, checkValues by the chunked reader of vector files
+template Foam::autoPtr<Foam::IFstream>
+Foam::particleCloud::openFile<Foam::vector>
+(
+    const fileName&, const bool, IOstream::streamFormat*
+) const;
+template void Foam::particleCloud::checkValues<Foam::vector>
+(
+    const Istream&, const fileName&, const UList<vector>&, const label
+);
+
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
-
-void Foam::particleCloud::readU()
-{
-    if (hasU_)
-    {
-        readOwned(word("U"), U_);
-    }
-}
-
-
-void Foam::particleCloud::readF()
-{
-    if (hasF_)
-    {
-        readOwned(word("f"), f_);
-    }
-}
-
 
 Foam::tmp<Foam::scalarField> Foam::particleCloud::volumes() const
 {

@@ -57,6 +57,7 @@ SourceFiles
     particleCloudHostCells.C
     particleCloudNative.C
     particleCloudDecomposed.C
+    particleCloudOwned.C
 
 \*---------------------------------------------------------------------------*/
 
@@ -67,11 +68,14 @@ SourceFiles
 #include "vectorField.H"
 #include "scalarField.H"
 #include "labelList.H"
+#include "particleAmount.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 namespace Foam
 {
+
+class IFstream;
 
 /*---------------------------------------------------------------------------*\
                         Class particleCloud Declaration
@@ -116,7 +120,8 @@ class particleCloud
 
         //- Particles per parcel (empty: one each)
         scalarField nParticle_;
-        vectorField U_;
+
+        //- Owned forces, when read by readF()
         vectorField f_;
         bool hasU_;
         bool hasF_;
@@ -187,15 +192,42 @@ class particleCloud
             const bool latticeSearch
         );
 
-        //- The owned particles' values of a per-particle file (U, f) of
-        //  the cloud: the whole cloud's file subset, or this rank's part
+        //- Open a cloud file and check its header (class IOField<Type>,
+        //  byte order, binary sizes); null if absent and optional
         template<class Type>
-        void readOwned(const word& fieldName, Field<Type>& values);
+        autoPtr<IFstream> openFile
+        (
+            const fileName& file,
+            const bool mandatory,
+            IOstream::streamFormat* format = nullptr
+        ) const;
 
-        //- Decomposed x cloud: the values of this rank's part without the
-        //  particles it hands on, followed by those it was handed
+        //- Fatal error if the stream failed, or on a non-finite value
+        //  (values: entries start... of the file)
         template<class Type>
-        void keepOwned(List<Type>& values) const;
+        static void checkValues
+        (
+            const Istream& is,
+            const fileName& file,
+            const UList<Type>& values,
+            const label start
+        );
+
+        //- Fatal error unless only the end of the file follows
+        static void checkEnd(Istream& is, const fileName& file);
+
+        //- Read the vector list of a cloud file (n entries) chunk by chunk,
+        //  passing each chunk to receive
+        void readChunks
+        (
+            const fileName& file,
+            const label n,
+            const vectorChunk& receive
+        ) const;
+
+        //- Decomposed x cloud: the values of the particles handed on to
+        //  this rank, from the values of those it hands on (collective)
+        vectorField handedOn(const UList<vector>& awayValues) const;
 
         //- Read this rank's part of a decomposed x cloud
         //  (processor<N>/<time>/lagrangian/<cloud>/): particles located
@@ -292,8 +324,8 @@ public:
 
         //- Read, validate and locate the cloud at the mesh's current time:
         //  positions, diameters (and nParticle); U and f (if readU, readF
-        //  and the files exist) are read later by readU(), readF(), so
-        //  that a caller holds one of them at a time.  Particles outside
+        //  and the files exist) are read later, chunk by chunk, by
+        //  readOwned (or whole by readF).  Particles outside
         //  the mesh are a fatal error, or are dropped with a warning when
         //  dropOutside.
         particleCloud
@@ -356,17 +388,17 @@ public:
         bool hasU() const { return hasU_; }
         bool hasF() const { return hasF_; }
 
-        //- Read the owned velocities (forces), if the cloud has them; on
-        //  every rank (collective)
-        void readU();
+        //- Read a per-particle vector file of the cloud ("U", "f") chunk
+        //  by chunk: receive gets the owned particles' values in the
+        //  owned order, each chunk with the owned index of its first
+        //  value.  At most a chunk of the file is held.  Collective.
+        void readOwned(const word& fieldName, const vectorChunk& receive);
+
+        //- Read and hold the owned forces (if the cloud has them; f());
+        //  collective
         void readF();
 
-        //- Free them
-        void clearU() { U_.clear(); }
-        void clearF() { f_.clear(); }
-
-        //- The owned velocities (forces) read by readU() (readF())
-        const vectorField& U() const { return U_; }
+        //- The owned forces read by readF()
         const vectorField& f() const { return f_; }
 
         //- Owned particle volumes pi d^3/6 (times nParticle)

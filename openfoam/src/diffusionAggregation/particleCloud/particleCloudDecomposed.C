@@ -88,18 +88,14 @@ static void compactAppend
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
-template<class Type>
-void Foam::particleCloud::keepOwned(List<Type>& values) const
+Foam::vectorField Foam::particleCloud::handedOn
+(
+    const UList<vector>& awayValues
+) const
 {
-    const Field<Type> awayValues
-    (
-        allGather(Field<Type>(values, away_))
-    );
-    compactAppend<Type>(values, away_, awayValues, gained_);
+    const vectorField all(allGather(vectorField(awayValues)));
+    return vectorField(all, gained_);
 }
-
-
-template void Foam::particleCloud::keepOwned(List<vector>&) const;
 
 
 void Foam::particleCloud::checkParts(const word& file, const bool here) const
@@ -164,7 +160,7 @@ void Foam::particleCloud::readDecomposedX
     }
 
     // x and d only (to locate and seed the volume): U and f are read later,
-    // one at a time (keepOwned).  The owned particles are kept in place.
+    // chunk by chunk (readOwned).  The owned particles are kept in place.
     vectorField x;
     scalarField d;
     readFile(dir_/"x", true, x, &format_);

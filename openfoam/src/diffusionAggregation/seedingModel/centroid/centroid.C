@@ -40,24 +40,19 @@ Foam::seedingModels::centroid::centroid
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
-Foam::tmp<Foam::scalarField> Foam::seedingModels::centroid::seed
+void Foam::seedingModels::centroid::deposit
 (
     const labelUList& cells,
-    const vectorField& positions,
-    const particleAmount& q
+    const UList<point>& positions,
+    const particleAmount& q,
+    scalarField& cell,
+    scalarField& face
 ) const
 {
-    auto tdensity = tmp<scalarField>::New(mesh_.nCells(), Zero);
-    auto& density = tdensity.ref();
-
     forAll(cells, i)
     {
-        density[cells[i]] += q[i];
+        cell[cells[i]] += q[i];
     }
-
-    density /= mesh_.V().field();
-
-    return tdensity;
 }
 
 

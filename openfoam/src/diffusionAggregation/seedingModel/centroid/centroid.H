@@ -63,12 +63,15 @@ public:
 
     // Member Functions
 
-        //- Host-cell deposit divided by the cell volume
-        virtual tmp<scalarField> seed
+        //- Host-cell deposit (amounts; divided by the cell volumes in
+        //  density)
+        virtual void deposit
         (
             const labelUList& cells,
-            const vectorField& positions,
-            const particleAmount& q
+            const UList<point>& positions,
+            const particleAmount& q,
+            scalarField& cell,
+            scalarField& face
         ) const;
 };
 

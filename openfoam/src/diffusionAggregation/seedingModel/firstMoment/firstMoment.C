@@ -219,18 +219,17 @@ void Foam::seedingModels::firstMoment::weights
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
-Foam::tmp<Foam::scalarField> Foam::seedingModels::firstMoment::seed
+void Foam::seedingModels::firstMoment::deposit
 (
     const labelUList& cells,
-    const vectorField& positions,
-    const particleAmount& q
+    const UList<point>& positions,
+    const particleAmount& q,
+    scalarField& amount,
+    scalarField& faceAmount
 ) const
 {
-    auto tdensity = tmp<scalarField>::New(mesh_.nCells(), Zero);
-    auto& amount = tdensity.ref();
-
-    // Deposits onto coupled boundary faces, for the cell on the other side
-    scalarField faceAmount(mesh_.nBoundaryFaces(), Zero);
+    // faceAmount: deposits onto coupled boundary faces, for the cell on the
+    // other side
 
     const labelUList& own = mesh_.faceOwner();
     const labelUList& nei = mesh_.faceNeighbour();
@@ -266,7 +265,15 @@ Foam::tmp<Foam::scalarField> Foam::seedingModels::firstMoment::seed
         }
         amount[celli] += kept;
     }
+}
 
+
+Foam::tmp<Foam::scalarField> Foam::seedingModels::firstMoment::density
+(
+    scalarField& amount,
+    scalarField& faceAmount
+) const
+{
     // Hand the coupled-face deposits to the neighbouring cells
     syncTools::swapBoundaryFaceList(mesh_, faceAmount);
     const polyBoundaryMesh& pbm = mesh_.boundaryMesh();
@@ -283,7 +290,7 @@ Foam::tmp<Foam::scalarField> Foam::seedingModels::firstMoment::seed
 
     amount /= mesh_.V().field();
 
-    return tdensity;
+    return tmp<scalarField>::New(std::move(amount));
 }
 
 

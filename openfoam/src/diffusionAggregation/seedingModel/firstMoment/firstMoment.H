@@ -116,11 +116,22 @@ public:
     // Member Functions
 
         //- Host and face-neighbour deposit with the exact first moment
-        virtual tmp<scalarField> seed
+        //  (amounts; across coupled faces into face)
+        virtual void deposit
         (
             const labelUList& cells,
-            const vectorField& positions,
-            const particleAmount& q
+            const UList<point>& positions,
+            const particleAmount& q,
+            scalarField& cell,
+            scalarField& face
+        ) const;
+
+        //- Hand the coupled-face deposits to the cells across, divide by
+        //  the cell volumes
+        virtual tmp<scalarField> density
+        (
+            scalarField& cell,
+            scalarField& face
         ) const;
 };
 

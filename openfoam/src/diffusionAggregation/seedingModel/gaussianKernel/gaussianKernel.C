@@ -75,16 +75,15 @@ Foam::seedingModels::gaussianKernel::gaussianKernel
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
-Foam::tmp<Foam::scalarField> Foam::seedingModels::gaussianKernel::seed
+void Foam::seedingModels::gaussianKernel::deposit
 (
     const labelUList& cells,
-    const vectorField& positions,
-    const particleAmount& q
+    const UList<point>& positions,
+    const particleAmount& q,
+    scalarField& density,
+    scalarField& face
 ) const
 {
-    auto tdensity = tmp<scalarField>::New(mesh_.nCells(), Zero);
-    auto& density = tdensity.ref();
-
     const vectorField& C = mesh_.cellCentres();
     const scalarField& V = mesh_.V().field();
     const labelListList& cellCells = mesh_.cellCells();
@@ -172,8 +171,16 @@ Foam::tmp<Foam::scalarField> Foam::seedingModels::gaussianKernel::seed
             density[found[k]] += qi*weight[k]/norm;
         }
     }
+}
 
-    return tdensity;
+
+Foam::tmp<Foam::scalarField> Foam::seedingModels::gaussianKernel::density
+(
+    scalarField& cell,
+    scalarField& face
+) const
+{
+    return tmp<scalarField>::New(std::move(cell));
 }
 
 

@@ -107,11 +107,21 @@ public:
     // Member Functions
 
         //- Kernel-weighted deposit over the cells within the cut-off
-        virtual tmp<scalarField> seed
+        //  (densities)
+        virtual void deposit
         (
             const labelUList& cells,
-            const vectorField& positions,
-            const particleAmount& q
+            const UList<point>& positions,
+            const particleAmount& q,
+            scalarField& cell,
+            scalarField& face
+        ) const;
+
+        //- The accumulated densities as they are
+        virtual tmp<scalarField> density
+        (
+            scalarField& cell,
+            scalarField& face
         ) const;
 };
 

@@ -19,7 +19,8 @@ Description
       - volumeTimes(d, nParticle, v, c): V_i v_i[c]  (momentum component)
       - component(v, c, negate):        v_i[c] or -v_i[c]  (force component)
 
-    (nParticle empty: one particle per parcel.)  The values are those of
+    (nParticle empty: one particle per parcel.)  The lists may be sub-lists
+    of the particles (a chunk of a file being read).  The values are those of
     the field expressions ((pi/6)*pow3(d)*nParticle, V*v, -v.component(c))
     to the last bit.
 
@@ -34,11 +35,21 @@ SourceFiles
 #include "scalarField.H"
 #include "vectorField.H"
 #include "mathematicalConstants.H"
+#include <functional>
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 namespace Foam
 {
+
+//- A receiver of the particles' values of a vector field in consecutive
+//  chunks: the values, and the particle index of values[0]
+typedef std::function<void(const UList<vector>&, const label)> vectorChunk;
+
+//- A source of one vector field's values: calls the receiver for each chunk
+//  in turn
+typedef std::function<void(const vectorChunk&)> vectorChunks;
+
 
 /*---------------------------------------------------------------------------*\
                        Class particleAmount Declaration
@@ -52,13 +63,13 @@ class particleAmount
         label size_;
 
         //- Diameters (nullptr: no volume factor)
-        const scalarField* d_;
+        const UList<scalar>* d_;
 
         //- Particles per parcel (nullptr or empty: one)
-        const scalarField* nParticle_;
+        const UList<scalar>* nParticle_;
 
         //- Vector quantity (nullptr: none)
-        const vectorField* v_;
+        const UList<vector>* v_;
 
         //- Its component
         direction cmpt_;
@@ -72,9 +83,9 @@ class particleAmount
         particleAmount
         (
             const label size,
-            const scalarField* d,
-            const scalarField* nParticle,
-            const vectorField* v,
+            const UList<scalar>* d,
+            const UList<scalar>* nParticle,
+            const UList<vector>* v,
             const direction cmpt,
             const bool negate
         )
@@ -95,8 +106,8 @@ public:
         //- Particle volumes (pi/6) d^3 nParticle
         static particleAmount volume
         (
-            const scalarField& d,
-            const scalarField& nParticle
+            const UList<scalar>& d,
+            const UList<scalar>& nParticle
         )
         {
             return particleAmount(d.size(), &d, &nParticle, nullptr, 0, false);
@@ -105,9 +116,9 @@ public:
         //- Particle volume times a component of v
         static particleAmount volumeTimes
         (
-            const scalarField& d,
-            const scalarField& nParticle,
-            const vectorField& v,
+            const UList<scalar>& d,
+            const UList<scalar>& nParticle,
+            const UList<vector>& v,
             const direction cmpt
         )
         {
@@ -117,7 +128,7 @@ public:
         //- A component of v (negated if asked)
         static particleAmount component
         (
-            const vectorField& v,
+            const UList<vector>& v,
             const direction cmpt,
             const bool negate = false
         )

@@ -106,15 +106,42 @@ public:
 
     // Member Functions
 
-        //- Deposit the per-particle quantity q of particles with host cells
-        //  'cells' and positions 'positions'; returns the cell density
-        //  (amount per unit volume).  The deposit conserves sum(q) exactly.
-        virtual tmp<scalarField> seed
+        //- Add the deposits of particles with host cells 'cells',
+        //  positions 'positions' and amounts q to the accumulators: cell
+        //  (one per cell; an amount or a density, the model's choice) and
+        //  face (one per boundary face: the amount for the cell across a
+        //  coupled face).  Local to this rank; may be called for the
+        //  particles in chunks, in order, with the same accumulators.
+        virtual void deposit
         (
             const labelUList& cells,
-            const vectorField& positions,
-            const particleAmount& q
+            const UList<point>& positions,
+            const particleAmount& q,
+            scalarField& cell,
+            scalarField& face
         ) const = 0;
+
+        //- The density (amount per unit volume) of the finished deposits
+        //  (collective); the accumulators are consumed.  Default: cell
+        //  amounts over the cell volumes.
+        virtual tmp<scalarField> density
+        (
+            scalarField& cell,
+            scalarField& face
+        ) const;
+
+        //- Accumulators for deposit: cell (zero per cell) and face (zero
+        //  per boundary face)
+        void accumulators(scalarField& cell, scalarField& face) const;
+
+        //- The density of the deposit of all the particles at once.  The
+        //  deposit conserves sum(q) exactly.
+        tmp<scalarField> seed
+        (
+            const labelUList& cells,
+            const UList<point>& positions,
+            const particleAmount& q
+        ) const;
 };
 
 
