@@ -500,6 +500,63 @@ void Foam::coarseGraining::seedVolume
 }
 
 
+void Foam::coarseGraining::seedComponents
+(
+    const labelUList& cells,
+    const UList<point>& positions,
+    const vectorChunks& source,
+    const componentAmount& amount,
+    const particleScale& size,
+    vectorField& seeded,
+    vector& total,
+    scalar& scale
+) const
+{
+    // One deposit per component, added to chunk by chunk
+    PtrList<scalarField> cell(vector::nComponents);
+    PtrList<scalarField> face(vector::nComponents);
+    List<runningSum> sums(vector::nComponents);
+    for (direction c = 0; c < vector::nComponents; ++c)
+    {
+        cell.set(c, new scalarField);
+        face.set(c, new scalarField);
+        seeding_->accumulators(cell[c], face[c]);
+    }
+    scale = 0;
+
+    source
+    (
+        [&](const UList<vector>& values, const label start)
+        {
+            const label m = values.size();
+            const SubList<label> ci(cells, m, start);
+            const SubList<point> xi(positions, m, start);
+            for (direction c = 0; c < vector::nComponents; ++c)
+            {
+                const particleAmount q(amount(values, start, c));
+                for (label i = 0; i < m; ++i)
+                {
+                    sums[c].add(q[i]);
+                }
+                seeding_->deposit(ci, xi, q, cell[c], face[c]);
+            }
+            for (label i = 0; i < m; ++i)
+            {
+                scale += size(values, start, i);
+            }
+        }
+    );
+
+    seeded.setSize(mesh_.nCells());
+    for (direction c = 0; c < vector::nComponents; ++c)
+    {
+        total[c] = sums[c].total();
+        seeded.replace(c, seeding_->density(cell[c], face[c]));
+    }
+    reduce(scale, sumOp<scalar>());
+}
+
+
 void Foam::coarseGraining::seedMomentum
 (
     const labelUList& cells,
@@ -511,59 +568,40 @@ void Foam::coarseGraining::seedMomentum
 {
     clockTime clock;
 
-    // One deposit per component, added to chunk by chunk
-    PtrList<scalarField> cell(vector::nComponents);
-    PtrList<scalarField> face(vector::nComponents);
-    List<runningSum> sums(vector::nComponents);
-    for (direction c = 0; c < vector::nComponents; ++c)
-    {
-        cell.set(c, new scalarField);
-        face.set(c, new scalarField);
-        seeding_->accumulators(cell[c], face[c]);
-    }
-    // The scale of the momentum error: sum(V_p |u_p|), summed as gSum does
-    momentumScale_ = 0;
-
+    // V_p u_p of the chunk's particles, and the scale of the momentum
+    // error, sum(V_p |u_p|) (summed as gSum does)
     const bool weighted = nParticle.size();
-    U
+    const auto volumes = [&](const label start, const label m)
+    {
+        return particleAmount::volume
+        (
+            SubList<scalar>(d, m, start),
+            SubList<scalar>(nParticle, weighted ? m : 0, weighted ? start : 0)
+        );
+    };
+    seedComponents
     (
-        [&](const UList<vector>& Ui, const label start)
+        cells, positions, U,
+        [&](const UList<vector>& Ui, const label start, const direction c)
         {
             const label m = Ui.size();
-            const SubList<label> ci(cells, m, start);
-            const SubList<point> xi(positions, m, start);
-            const SubList<scalar> di(d, m, start);
-            const SubList<scalar> ni
+            return particleAmount::volumeTimes
             (
-                nParticle, weighted ? m : 0, weighted ? start : 0
-            );
-            for (direction c = 0; c < vector::nComponents; ++c)
-            {
-                const particleAmount q
+                SubList<scalar>(d, m, start),
+                SubList<scalar>
                 (
-                    particleAmount::volumeTimes(di, ni, Ui, c)
-                );
-                for (label i = 0; i < m; ++i)
-                {
-                    sums[c].add(q[i]);
-                }
-                seeding_->deposit(ci, xi, q, cell[c], face[c]);
-            }
-            const particleAmount Vp(particleAmount::volume(di, ni));
-            forAll(Ui, i)
-            {
-                momentumScale_ += Vp[i]*mag(Ui[i]);
-            }
-        }
+                    nParticle, weighted ? m : 0, weighted ? start : 0
+                ),
+                Ui,
+                c
+            );
+        },
+        [&](const UList<vector>& Ui, const label start, const label i)
+        {
+            return volumes(start + i, 1)[0]*mag(Ui[i]);
+        },
+        momentumSeed_, momentumSum_, momentumScale_
     );
-
-    momentumSeed_.setSize(mesh_.nCells());
-    for (direction c = 0; c < vector::nComponents; ++c)
-    {
-        momentumSum_[c] = sums[c].total();
-        momentumSeed_.replace(c, seeding_->density(cell[c], face[c]));
-    }
-    reduce(momentumScale_, sumOp<scalar>());
     seededU_ = true;
 
     seedTime_ += clock.elapsedTime();
@@ -596,52 +634,21 @@ void Foam::coarseGraining::seedForce
 {
     clockTime clock;
 
-    PtrList<scalarField> cell(vector::nComponents);
-    PtrList<scalarField> face(vector::nComponents);
-    List<runningSum> sums(vector::nComponents);
-    for (direction c = 0; c < vector::nComponents; ++c)
-    {
-        cell.set(c, new scalarField);
-        face.set(c, new scalarField);
-        seeding_->accumulators(cell[c], face[c]);
-    }
-    forceScale_ = 0;
-
-    f
+    // The force on the fluid, -f_p (a compensated sum of -f_p is exactly
+    // minus that of f_p), and the scale sum(|f_p|)
+    seedComponents
     (
-        [&](const UList<vector>& fi, const label start)
+        cells, positions, f,
+        [](const UList<vector>& fi, const label, const direction c)
         {
-            const label m = fi.size();
-            const SubList<label> ci(cells, m, start);
-            const SubList<point> xi(positions, m, start);
-            for (direction c = 0; c < vector::nComponents; ++c)
-            {
-                const particleAmount fc(particleAmount::component(fi, c));
-                for (label i = 0; i < m; ++i)
-                {
-                    sums[c].add(fc[i]);
-                }
-                seeding_->deposit
-                (
-                    ci, xi, particleAmount::component(fi, c, true),
-                    cell[c], face[c]
-                );
-            }
-            for (const vector& v : fi)
-            {
-                forceScale_ += mag(v);
-            }
-        }
+            return particleAmount::component(fi, c, true);
+        },
+        [](const UList<vector>& fi, const label, const label i)
+        {
+            return mag(fi[i]);
+        },
+        forceSeed_, forceSum_, forceScale_
     );
-
-    // The force on the fluid, -f_p
-    forceSeed_.setSize(mesh_.nCells());
-    for (direction c = 0; c < vector::nComponents; ++c)
-    {
-        forceSum_[c] = -sums[c].total();
-        forceSeed_.replace(c, seeding_->density(cell[c], face[c]));
-    }
-    reduce(forceScale_, sumOp<scalar>());
     seededF_ = true;
 
     seedTime_ += clock.elapsedTime();

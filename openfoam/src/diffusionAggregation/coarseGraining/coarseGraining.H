@@ -172,6 +172,34 @@ class coarseGraining
             const surfaceScalarField& Df
         ) const;
 
+        //- The amount of component c of a chunk's particles (values: the
+        //  chunk of the vector field, start: its first particle)
+        typedef std::function
+        <
+            particleAmount(const UList<vector>&, const label, const direction)
+        > componentAmount;
+
+        //- The size of particle i of a chunk (for an error scale)
+        typedef std::function
+        <
+            scalar(const UList<vector>&, const label, const label)
+        > particleScale;
+
+        //- Seed the three components of a per-particle vector quantity
+        //  given chunk by chunk: seeded (densities), total (compensated
+        //  sum of the amounts, all ranks), scale (sum of the sizes)
+        void seedComponents
+        (
+            const labelUList& cells,
+            const UList<point>& positions,
+            const vectorChunks& source,
+            const componentAmount& amount,
+            const particleScale& size,
+            vectorField& seeded,
+            vector& total,
+            scalar& scale
+        ) const;
+
         //- Statistics of a smoothed scalar density into the summary
         void report
         (

@@ -57,19 +57,18 @@ typedef std::function<void(const vectorChunk&)> vectorChunks;
 
 class particleAmount
 {
-    // Private Data
+    // Private Data (views of the lists, not copies)
 
-        //- Number of particles
-        label size_;
+        //- Diameters (empty and unused: no volume factor)
+        UList<scalar> d_;
+        bool volume_;
 
-        //- Diameters (nullptr: no volume factor)
-        const UList<scalar>* d_;
+        //- Particles per parcel (empty: one)
+        UList<scalar> nParticle_;
 
-        //- Particles per parcel (nullptr or empty: one)
-        const UList<scalar>* nParticle_;
-
-        //- Vector quantity (nullptr: none)
-        const UList<vector>* v_;
+        //- Vector quantity (unused: none)
+        UList<vector> v_;
+        bool vector_;
 
         //- Its component
         direction cmpt_;
@@ -82,18 +81,20 @@ class particleAmount
 
         particleAmount
         (
-            const label size,
-            const UList<scalar>* d,
-            const UList<scalar>* nParticle,
-            const UList<vector>* v,
+            const UList<scalar>& d,
+            const bool volume,
+            const UList<scalar>& nParticle,
+            const UList<vector>& v,
+            const bool isVector,
             const direction cmpt,
             const bool negate
         )
         :
-            size_(size),
             d_(d),
-            nParticle_(nParticle && nParticle->size() ? nParticle : nullptr),
+            volume_(volume),
+            nParticle_(nParticle),
             v_(v),
+            vector_(isVector),
             cmpt_(cmpt),
             negate_(negate)
         {}
@@ -110,7 +111,10 @@ public:
             const UList<scalar>& nParticle
         )
         {
-            return particleAmount(d.size(), &d, &nParticle, nullptr, 0, false);
+            return particleAmount
+            (
+                d, true, nParticle, UList<vector>(), false, 0, false
+            );
         }
 
         //- Particle volume times a component of v
@@ -122,7 +126,7 @@ public:
             const direction cmpt
         )
         {
-            return particleAmount(d.size(), &d, &nParticle, &v, cmpt, false);
+            return particleAmount(d, true, nParticle, v, true, cmpt, false);
         }
 
         //- A component of v (negated if asked)
@@ -133,7 +137,10 @@ public:
             const bool negate = false
         )
         {
-            return particleAmount(v.size(), nullptr, nullptr, &v, cmpt, negate);
+            return particleAmount
+            (
+                UList<scalar>(), false, UList<scalar>(), v, true, cmpt, negate
+            );
         }
 
 
@@ -142,23 +149,23 @@ public:
         //- Number of particles
         label size() const
         {
-            return size_;
+            return volume_ ? d_.size() : v_.size();
         }
 
         //- The amount of particle i
         scalar operator[](const label i) const
         {
-            if (!d_)
+            if (!volume_)
             {
-                const scalar c = (*v_)[i][cmpt_];
+                const scalar c = v_[i][cmpt_];
                 return negate_ ? -c : c;
             }
-            scalar V = (constant::mathematical::pi/6)*pow3((*d_)[i]);
-            if (nParticle_)
+            scalar V = (constant::mathematical::pi/6)*pow3(d_[i]);
+            if (nParticle_.size())
             {
-                V *= (*nParticle_)[i];
+                V *= nParticle_[i];
             }
-            return v_ ? V*(*v_)[i][cmpt_] : V;
+            return vector_ ? V*v_[i][cmpt_] : V;
         }
 };
 
