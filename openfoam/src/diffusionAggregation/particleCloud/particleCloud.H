@@ -40,6 +40,11 @@ Description
     cells and sends the rest to every rank, where the full ownership rule
     gives each to one rank.
 
+    Whatever the format, only the positions, diameters (nParticle) and host
+    cells of the owned particles are held (36 B per particle): the U and f
+    files are read later, chunk by chunk, by readOwned, whose caller
+    (coarseGraining) seeds each chunk as it is read.
+
     openfoam: a cloud written by an OpenFOAM solver (DPMFoam, MPPICFoam ...),
     read with OpenFOAM's Cloud<passiveParticle>: barycentric \c coordinates
     (v1706+) or the older \c positions, with \c d, optional \c U and

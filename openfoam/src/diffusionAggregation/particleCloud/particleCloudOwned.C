@@ -132,6 +132,15 @@ void Foam::particleCloud::readOwned
     const bool whole = (cloudFormat_ == "x" && !decomposed_);
     const bool handingOn = (cloudFormat_ == "x" && decomposed_);
 
+    // The time spent in receive (the caller's seeding) is not reading
+    scalar receiving = 0;
+    const auto pass = [&](const UList<vector>& values, const label start)
+    {
+        clockTime inside;
+        receive(values, start);
+        receiving += inside.elapsedTime();
+    };
+
     DynamicList<vector> kept(whole || handingOn ? chunkSize : 0);
     DynamicList<vector> away;
     label ki = 0;
@@ -146,7 +155,7 @@ void Foam::particleCloud::readOwned
         {
             if (!whole && !handingOn)
             {
-                receive(values, owned);
+                pass(values, owned);
                 owned += values.size();
                 return;
             }
@@ -174,7 +183,7 @@ void Foam::particleCloud::readOwned
             }
             if (kept.size())
             {
-                receive(kept, owned);
+                pass(kept, owned);
                 owned += kept.size();
             }
         }
@@ -185,11 +194,11 @@ void Foam::particleCloud::readOwned
         const vectorField gained(handedOn(away));
         if (gained.size())
         {
-            receive(gained, owned);
+            pass(gained, owned);
         }
     }
 
-    readTime_ += clock.elapsedTime();
+    readTime_ += clock.elapsedTime() - receiving;
 }
 
 
