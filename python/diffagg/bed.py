@@ -16,6 +16,11 @@ For each run folder (made by ``cases/case4-fluidization/makeRun.py``):
 - the mean bed height ``2 <z_p>`` over the written times (exact for a uniform bed; batch
   standard error), and the share of the particles in the top fifth of the box (a bed thrown
   against the outlet); per written time in ``times.md`` with ``--perTime``;
+- the drag's share of the weight: the mean upward force of the fluid on the particles
+  (``-z`` of the logged ``aggregation Su`` particle sum, the momentum the parcels give the
+  fluid per second) per unit area over ``W'``. The fluid's momentum balance makes the mean dp
+  equal to it (``dp/drag`` ≈ 1); the particles' makes ``1 - drag/W'`` the share of the
+  weight their contacts with the walls carry (plus a mean acceleration, 0 over long windows);
 - from the solver log: the largest smoothed solid fraction, the cells clipped at DPMFoam's
   ``alphac`` floor, the largest Courant number, the aggregation's and the carrier
   interpolation's shares of the step, the median relative power imbalance of the drag;
@@ -188,6 +193,21 @@ def pressure_drop(run: PathLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[n
     return pb[:m, 0], RHO_F * (pb[:m, 1] - pr[:m, 2]) - RHO_F * G * float(top[1])
 
 
+def _drag(log: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The step times and the upward force of the fluid on the particles (N) in a solver log."""
+    rows = re.findall(
+        rf"^Time = ({NUM})$|^aggregation Su: particleSum \({NUM} {NUM} ({NUM})\)", log, re.MULTILINE
+    )
+    t, f, now = [], [], float("nan")
+    for time, fz in rows:
+        if time:
+            now = float(time)
+        else:
+            t.append(now)
+            f.append(-float(fz))
+    return np.array(t), np.array(f)
+
+
 def _times(run: Path) -> list[Path]:
     dirs = [d for d in run.iterdir() if d.is_dir() and re.fullmatch(r"[0-9.e+-]+", d.name)]
     return sorted(dirs, key=lambda p: float(p.name))
@@ -237,6 +257,8 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
     co = np.array(re.findall(rf"Courant Number mean: {NUM} max: ({NUM})", log), dtype=float)
     t, dp = pressure_drop(run)
     stats = signal_statistics(t, dp, t_start, t_end)
+    t_drag, drag = _drag(log)
+    inside = (t_drag >= stats["t_start"]) & (t_drag <= stats["t_end"] + 1e-12)
 
     status = "stable"
     diverged = run / "DIVERGED"
@@ -266,6 +288,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         "dp": dp,
         "times": times,
         "weight": buoyant_weight(int(parcels[-1]), W, T),
+        "drag": float(drag[inside].mean() / (W * T)) if inside.any() else float("nan"),
         "bed": float(heights.mean()) if len(heights) else float("nan"),
         "se_bed": _batch_error(heights),
         "top": float(np.mean([r["top"] for r in window])) if window else float("nan"),
@@ -291,6 +314,8 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
         "mean dp [Pa]",
         "mean/W'",
         "± 2 SE",
+        "drag/W'",
+        "dp/drag",
         "std [Pa]",
         "± 2 SE",
         "f_mean [Hz]",
@@ -313,12 +338,13 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
             w = r["weight"]
             stats = (
                 f" | {r['mean']:.1f} | {r['mean'] / w:.3f} | {2 * r['se'] / w:.3f}"
+                f" | {r['drag'] / w:.3f} | {r['mean'] / r['drag']:.3f}"
                 f" | {r['std']:.1f} | {2 * r['se_std']:.1f} | {r['f_mean']:.2f}"
                 f" | {2 * r['se_f_mean']:.2f} | {r['f_dom']:.2f} | {1e3 * r['bed']:.1f}"
                 f" | {2e3 * r['se_bed']:.1f} | {100 * r['top']:.1f} %"
             )
         else:  # statistics of a diverging solution mean nothing
-            stats = " | –" * 12
+            stats = " | –" * 14
         lines.append(
             f"| {r['name']} | {r['status']} | {r['t_end']:.3f}"
             f" | {r['t_start']:.2f}-{r['t_end']:.2f}{stats} | {r['eps_max']:.3f}"
@@ -379,6 +405,9 @@ def _check_lines(res: list[dict[str, Any]]) -> list[str]:
             lines.append(
                 f"- {r['name']}: mean dp within 5 % of W': {dev:+.1f} % (± {band:.1f}):"
                 f" {verdict(dev, band, 5.0, r['t_end'] - r['t_start'])}"
+                f" (the drag carries {100 * r['drag'] / r['weight']:.1f} % of W',"
+                f" the rest, wall contacts and the bed's mean acceleration,"
+                f" {100 * (1 - r['drag'] / r['weight']):.1f} %)"
             )
     by = {(r["method"], r["dx"]): r for r in res}
     for method in sorted({r["method"] for r in res}):

@@ -119,9 +119,14 @@ def _fake_run(
         + "".join(f"{a:g}  {b:.10g}  0\n" for a, b in zip(t, p_bottom))
     )
     lines = []
+    area = 30 * 3 * bed.DP**2
     for i in range(20):
+        # the drag carries 97 % of the weight after t = 0.5 s, nothing before (not counted)
+        drag = 0.97 * weight * area if i >= 4 else 0.0
         lines += [
+            f"Time = {0.1 * (i + 1):g}",
             f"Courant Number mean: 0.01 max: {0.1 + 0.01 * i}",
+            f"aggregation Su: particleSum (0 1e-9 {-drag!r}) cellSum (0 1e-9 {-drag!r}) relError 0",
             (
                 "aggregation theta: parcels 2000 particleSum 1.6e-05 cellSum 1.6e-05"
                 f" relError 1e-16 min 0 max {0.5 + 0.01 * i} clipped {i % 3} iterations 10"
@@ -175,6 +180,9 @@ def test_report_of_synthetic_runs(tmp_path: Path) -> None:
     assert "| 10.0 % | 5.0 % | 0.01 | 0.100 |" in rows["dx3-diffusion"]
     # a pure sine: no batch-to-batch spread of the mean, so a zero band decides
     assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % (± 0.0): PASS" in text
+    # the drag's share of the weight from the log's momentum sums, over the window only
+    assert "| 1.020 | 0.000 | 0.970 | 1.052 |" in rows["dx3-diffusion"]
+    assert "(the drag carries 97.0 % of W', the rest, wall contacts and the bed's mean" in text
     assert "- diffusion: change dx 3 d_p -> 1 d_p: mean +1.0 % (± 0.0): PASS" in text
     assert "bed +0.0 % (± nan): not resolved (no band" in text
     assert "dx 1.5 d_p" not in text  # no 1.5 d_p run
