@@ -19,8 +19,10 @@ For each run folder (made by ``cases/case4-fluidization/makeRun.py``):
 - the drag's share of the weight: the mean upward force of the fluid on the particles
   (``-z`` of the logged ``aggregation Su`` particle sum, the momentum the parcels give the
   fluid per second) per unit area over ``W'``. The fluid's momentum balance makes the mean dp
-  equal to it (``dp/drag`` ≈ 1); the particles' makes ``1 - drag/W'`` the share of the
-  weight their contacts with the walls carry (plus a mean acceleration, 0 over long windows);
+  equal to it (``dp/drag`` ≈ 1); the particles' leaves ``1 - drag/W' + accel`` to their
+  contacts with the walls, ``accel`` the bed's mean upward acceleration over the window (the mean
+  parcel velocity's change between the window's first and last written times) as a share
+  of the buoyant weight's;
 - from the solver log: the largest smoothed solid fraction, the cells clipped at DPMFoam's
   ``alphac`` floor, the largest Courant number, the aggregation's and the carrier
   interpolation's shares of the step, the median relative power imbalance of the drag;
@@ -51,7 +53,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._exceptions import ConfigError, PathLike, ReadError
-from ._foamio import _atomic_write
+from ._foamio import _atomic_write, read_field_list
 from ._runner import read_field
 from .formats.openfoam_cloud import read_positions
 
@@ -225,6 +227,8 @@ def _per_time(
         if not pos.is_file():
             continue
         z = read_positions(pos)[:, 2]
+        u = d / "lagrangian" / "kinematicCloud" / "U"
+        vz = read_field_list(u)[:, 2] if u.is_file() and len(z) else np.full(1, np.nan)
         time = float(d.name)
         since = (t > previous) & (t <= time + 1e-9)
         rows.append(
@@ -233,6 +237,7 @@ def _per_time(
                 "bed": 2 * float(z.mean()) if len(z) else float("nan"),
                 "top": float(np.mean(z > 0.8 * H)) if len(z) else float("nan"),
                 "dp": float(np.median(dp[since])) if since.any() else float("nan"),
+                "vz": float(vz.mean()),
             }
         )
         previous = time
@@ -272,6 +277,14 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
     times = _per_time(run, H, t, dp)
     window = [r for r in times if stats["t_start"] <= r["t"] <= stats["t_end"] + 1e-9]
     heights = np.array([r["bed"] for r in window])
+    # the bed's mean acceleration over the window, per g' = (1 - rho_f/rho_p) g
+    accel = (
+        (window[-1]["vz"] - window[0]["vz"])
+        / (window[-1]["t"] - window[0]["t"])
+        / ((1 - RHO_F / RHO_P) * G)
+        if len(window) > 1
+        else float("nan")
+    )
     last = [d for d in _times(run) if (d / "alpha.air").is_file()]
     name = run.name
     return {
@@ -289,6 +302,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         "times": times,
         "weight": buoyant_weight(int(parcels[-1]), W, T),
         "drag": float(drag[inside].mean() / (W * T)) if inside.any() else float("nan"),
+        "accel": float(accel),
         "bed": float(heights.mean()) if len(heights) else float("nan"),
         "se_bed": _batch_error(heights),
         "top": float(np.mean([r["top"] for r in window])) if window else float("nan"),
@@ -405,9 +419,9 @@ def _check_lines(res: list[dict[str, Any]]) -> list[str]:
             lines.append(
                 f"- {r['name']}: mean dp within 5 % of W': {dev:+.1f} % (± {band:.1f}):"
                 f" {verdict(dev, band, 5.0, r['t_end'] - r['t_start'])}"
-                f" (the drag carries {100 * r['drag'] / r['weight']:.1f} % of W',"
-                f" the rest, wall contacts and the bed's mean acceleration,"
-                f" {100 * (1 - r['drag'] / r['weight']):.1f} %)"
+                f" (the drag carries {100 * r['drag'] / r['weight']:.1f} % of W', the bed's"
+                f" mean acceleration {100 * r['accel']:+.1f} %, the walls' contacts"
+                f" {100 * (1 - r['drag'] / r['weight'] + r['accel']):.1f} %)"
             )
     by = {(r["method"], r["dx"]): r for r in res}
     for method in sorted({r["method"] for r in res}):

@@ -145,6 +145,11 @@ def _fake_run(
             "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class Cloud<basicKinematicCollidingParcel>;\n"
             f"    object positions;\n}}\n\n3\n(\n(0 0 0.01) 0\n(0 0.01 0.02) 1\n(0 -0.01 {z3}) 2\n)\n"
         )
+        vz = 0.1 * (float(time) - 1)  # the bed accelerates upwards at 0.1 m/s2
+        (d / "U").write_text(
+            "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class vectorField;\n"
+            "    object U;\n}\n\n3\n(\n" + f"(0 0 {vz!r})\n" * 3 + ")\n"
+        )
         (run / time / "alpha.air").write_text(
             "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class volScalarField;\n"
             "    object alpha.air;\n}\n\ndimensions [0 0 0 0 0 0 0];\n\n"
@@ -182,7 +187,11 @@ def test_report_of_synthetic_runs(tmp_path: Path) -> None:
     assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % (± 0.0): PASS" in text
     # the drag's share of the weight from the log's momentum sums, over the window only
     assert "| 1.020 | 0.000 | 0.970 | 1.052 |" in rows["dx3-diffusion"]
-    assert "(the drag carries 97.0 % of W', the rest, wall contacts and the bed's mean" in text
+    # and the walls the rest: 1 - 0.97 + 0.1 m/s2 / ((1 - rho_f/rho_p) g) = 4.0 %
+    assert (
+        "(the drag carries 97.0 % of W', the bed's mean acceleration +1.0 %, the walls'"
+        " contacts 4.0 %)" in text
+    )
     assert "- diffusion: change dx 3 d_p -> 1 d_p: mean +1.0 % (± 0.0): PASS" in text
     assert "bed +0.0 % (± nan): not resolved (no band" in text
     assert "dx 1.5 d_p" not in text  # no 1.5 d_p run
