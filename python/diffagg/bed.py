@@ -147,10 +147,16 @@ def _read(path: Path) -> str:
 
 
 def _table(path: Path) -> npt.NDArray[np.float64]:
+    """The rows of numbers of a postProcessing file; the last line is left out if it is
+    being written (a running or stopped run): no newline yet."""
+    text = _read(path)
+    lines = text.splitlines()
+    if lines and not text.endswith("\n"):
+        lines.pop()
     try:
         rows = [
             [float(v) for v in line.split()]
-            for line in _read(path).splitlines()
+            for line in lines
             if line.strip() and not line.startswith("#")
         ]
     except ValueError as err:

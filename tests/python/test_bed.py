@@ -217,6 +217,21 @@ def test_bad_run_folder_names_the_file(tmp_path: Path, capsys: pytest.CaptureFix
     assert bed.LOG in capsys.readouterr().err
 
 
+def test_a_line_being_written_is_left_out(tmp_path: Path) -> None:
+    """A run stopped (or still running) mid-line: its complete rows are read, no more."""
+    run = _fake_run(tmp_path, "dx3-pcm", 1.0)
+    t, dp = bed.pressure_drop(run)
+    for name in ("pBottom/0/surfaceFieldValue.dat", "probes/0/p"):
+        path = run / "postProcessing" / name
+        path.write_text(path.read_text() + "2.0002\t1.2")  # half a row, no newline
+    t_cut, dp_cut = bed.pressure_drop(run)
+    np.testing.assert_array_equal(t_cut, t)
+    np.testing.assert_array_equal(dp_cut, dp)
+    path.write_text(path.read_text() + "3\n")  # now complete, but one column short
+    with pytest.raises(ReadError, match="rows of different lengths"):
+        bed.pressure_drop(run)
+
+
 def test_folders_without_a_log_are_named_and_skipped(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
