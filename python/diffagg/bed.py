@@ -225,15 +225,16 @@ def _per_time(
     run: Path, H: float, t: npt.NDArray[np.float64], dp: npt.NDArray[np.float64]
 ) -> list[dict[str, float]]:
     """Each written time with a cloud: bed height 2<z_p>, share of the particles in the top
-    fifth of the box, and the median dp since the previous written time."""
+    fifth of the box, the parcels' mean vertical velocity, and the median dp since the
+    previous written time."""
     rows: list[dict[str, float]] = []
     previous = -np.inf
     for d in _times(run):
-        pos = d / "lagrangian" / "kinematicCloud" / "positions"
-        if not pos.is_file():
+        cloud = d / "lagrangian" / "kinematicCloud"
+        if not (cloud / "positions").is_file():
             continue
-        z = read_positions(pos)[:, 2]
-        u = d / "lagrangian" / "kinematicCloud" / "U"
+        z = read_positions(cloud / "positions")[:, 2]
+        u = cloud / "U"
         vz = read_field_list(u)[:, 2] if u.is_file() and len(z) else np.full(1, np.nan)
         time = float(d.name)
         since = (t > previous) & (t <= time + 1e-9)
