@@ -8,10 +8,11 @@ lattice (seeded, so every run has the same particles) and settle into a bed
 of about 20 d_p; air enters the bottom at 2.5 m/s (superficial, ~1.9 U_mf).
 
 Usage:
-    makeRun.py --dx 1 --smoothing richardson --end 2 runs/dx1-diffusion
+    makeRun.py --dx 1 --end 2 runs/dx1-diffusion
 """
 
 import argparse
+import re
 import shutil
 from pathlib import Path
 
@@ -78,7 +79,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run", type=Path)
     ap.add_argument("--dx", type=float, default=1.0, help="cell size / d_p")
-    ap.add_argument("--smoothing", default="richardson")
+    ap.add_argument(
+        "--smoothing", default="auto", help="the smoothing model (none: stock DPMFoam, PCM)"
+    )
     ap.add_argument("--bandwidth", type=float, default=6.0, help="b / d_p of the diffusion")
     ap.add_argument(
         "--interpolation",
@@ -104,6 +107,14 @@ def main() -> None:
     ap.add_argument("--height", type=float, default=72, help="H / d_p")
     ap.add_argument("--spacing", type=float, default=1.25, help="lattice / d_p")
     ap.add_argument("--precision", type=int, default=10, help="writePrecision")
+    ap.add_argument(
+        "--wallFriction",
+        type=float,
+        default=None,
+        help="the particles' friction coefficient mu at the walls (the wall collision "
+        "model and every patch's rebound; default: the case's 0.09); particle-particle "
+        "friction is unchanged",
+    )
     a = ap.parse_args()
 
     W, T, H = a.width * DP, a.thick * DP, a.height * DP
@@ -126,7 +137,10 @@ def main() -> None:
         f.write(")\n")
 
     agg = run / "constant/diffusionAggregateDict"
-    text = agg.read_text().replace("richardson;", f"{a.smoothing};", 1)
+    text = agg.read_text()
+    if "smoothing       auto;" not in text:
+        raise SystemExit(f"{agg}: expected the line 'smoothing       auto;'")
+    text = text.replace("smoothing       auto;", f"smoothing       {a.smoothing};", 1)
     text = text.replace(
         "bandwidth       6;              // b = 6 d_p",
         f"bandwidth       {a.bandwidth:g};              // b = {a.bandwidth:g} d_p",
@@ -139,9 +153,14 @@ def main() -> None:
     text = text.replace("tolerance       1e-4;", f"tolerance       {a.tolerance:g};", 1)
     agg.write_text(text)
     props = run / "constant/kinematicCloudProperties"
-    props.write_text(
-        props.read_text().replace("U.air           cellPoint;", f"U.air           {a.sampling};", 1)
+    text = props.read_text().replace(
+        "U.air           cellPoint;", f"U.air           {a.sampling};", 1
     )
+    if a.wallFriction is not None:
+        text, n = re.subn(r"(\bmu\s+)0\.09;", rf"\g<1>{a.wallFriction:g};", text)
+        if n != 6:
+            raise SystemExit(f"{props}: expected 6 wall friction entries (mu 0.09), found {n}")
+    props.write_text(text)
 
     cd = run / "system/controlDict"
     s = cd.read_text()
@@ -165,7 +184,8 @@ def main() -> None:
         f"made by makeRun.py --dx {a.dx} --smoothing {a.smoothing} --bandwidth {a.bandwidth:g} "
         f"--interpolation {a.interpolation} --sampling {a.sampling} --tolerance {a.tolerance:g} "
         f"--end {a.end} "
-        f"--deltaT {a.deltaT} --n {len(p)}\n"
+        + (f"--wallFriction {a.wallFriction:g} " if a.wallFriction is not None else "")
+        + f"--deltaT {a.deltaT} --n {len(p)}\n"
     )
     (run / "0").exists() or shutil.copytree(run / "0.orig", run / "0")
 
