@@ -327,7 +327,9 @@ def bugs_section(rows: list[dict[str, Any]]) -> list[str]:
         names = ", ".join(names)
         out.append(f"- {reason} — {names}")
     if not seen:
-        out.append("None open: every test and stress case above states its expectation and meets it.")
+        out.append(
+            "None open: every test and stress case above states its expectation and meets it."
+        )
     return out + [""]
 
 

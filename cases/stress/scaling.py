@@ -39,7 +39,7 @@ def _run(case: Path, mode: str, nprocs: int, n: int) -> dict[str, Any]:
         p = random_particles(n, 0.0, 0.064, 1e-3, seed=n % 997)
         diffagg.write_cloud(case, **p, nprocs=nprocs)
         del p
-    summary, rss, wall = _measured_run(case, nprocs, decompose=mode == "whole")
+    summary, _, wall = _measured_run(case, nprocs, decompose=mode == "whole")
     assert summary["particles"]["located"] == n, summary["particles"]
     fields = summary["fields"]
     return {
@@ -76,9 +76,11 @@ def measure() -> list[dict[str, Any]]:
 def table(rows: list[dict[str, Any]]) -> str:
     base = {(r["mode"], r["nprocs"]): r for r in rows if r["particles"] == 0}
     lines = [
-        "| particles | cloud | ranks | peak per rank after read + locate (MB) "
-        "| peak per rank, whole run (MB) | B per owned particle (whole run) "
-        "| read + locate (s) | smooth (s) | wall (s) | conservation |",
+        (
+            "| particles | cloud | ranks | peak per rank after read + locate (MB) "
+            "| peak per rank, whole run (MB) | B per owned particle (whole run) "
+            "| read + locate (s) | smooth (s) | wall (s) | conservation |"
+        ),
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
 
@@ -97,7 +99,9 @@ def table(rows: list[dict[str, Any]]) -> str:
             f"| {r['readLocate_s']:.1f} | {r['smooth_s']:.1f} | {r['wall_s']:.1f} "
             f"| {r['conservation']:.1e} |"
         )
-    empty = ", ".join(f"{mode} on {n} rank(s) {mb(r['peakMB'])} MB" for (mode, n), r in base.items())
+    empty = ", ".join(
+        f"{mode} on {n} rank(s) {mb(r['peakMB'])} MB" for (mode, n), r in base.items()
+    )
     return "\n".join(lines) + f"\n\nEmpty cloud (baseline per rank): {empty}.\n"
 
 
