@@ -23,6 +23,12 @@ For each run folder (made by ``cases/case4-fluidization/makeRun.py``):
   contacts with the walls, ``accel`` the bed's mean upward acceleration over the window (the mean
   parcel velocity's change between the window's first and last written times) as a share
   of the buoyant weight's;
+- the bottom wall's part of that: the mean over the window's written times of the elastic
+  force of the particles pressed onto the bottom (z = 0), ``sum (4/3) E* sqrt(d/2) delta^b``
+  with ``delta = d/2 - z`` the overlap, E* and b those of the run's wall model
+  (``wallSpringSliderDashpot``: E* from the particles' and the wall's E and nu; its damping
+  averages out over a window), over ``W'``; the rest of the walls' share is the side walls'
+  friction (nan with another wall model);
 - from the solver log: the largest smoothed solid fraction, the cells clipped at DPMFoam's
   ``alphac`` floor, the largest Courant number, the aggregation's and the carrier
   interpolation's shares of the step, the median relative power imbalance of the drag;
@@ -52,6 +58,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ._case import _parsed
 from ._exceptions import ConfigError, PathLike, ReadError
 from ._foamio import _atomic_write, read_field_list
 from ._runner import read_field
@@ -216,6 +223,32 @@ def _drag(log: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     return np.array(t), np.array(f)
 
 
+def _wall_contact(run: Path) -> tuple[float, float] | None:
+    """(4/3) E* and the exponent b of a particle's elastic force on a wall,
+    ``(4/3) E* sqrt(d/2) delta^b`` (OpenFOAM's ``wallSpringSliderDashpot``), from the run's
+    ``constant/kinematicCloudProperties``; None for another collision or wall model."""
+    path = run / "constant" / "kinematicCloudProperties"
+    props = _parsed(path)
+    try:
+        sub = props["subModels"]
+        if str(sub["collisionModel"]) != "pairCollision":
+            return None
+        pair = sub["pairCollisionCoeffs"]
+        if str(pair["wallModel"]) != "wallSpringSliderDashpot":
+            return None
+        wall = pair["wallSpringSliderDashpotCoeffs"]
+        particle = props["constantProperties"]
+        if str(wall["useEquivalentSize"]) not in ("no", "false", "off", "False"):
+            return None  # parcels of several particles: the contact radius is not d/2
+        e_star = 1 / (
+            (1 - float(particle["poissonsRatio"]) ** 2) / float(particle["youngsModulus"])
+            + (1 - float(wall["poissonsRatio"]) ** 2) / float(wall["youngsModulus"])
+        )
+        return 4 / 3 * e_star, float(wall["b"])
+    except KeyError as err:
+        raise ReadError(path, f"no entry {err} of the particles' wall contact") from None
+
+
 def _times(run: Path) -> list[Path]:
     dirs = [d for d in run.iterdir() if d.is_dir() and re.fullmatch(r"[0-9.e+-]+", d.name)]
     return sorted(dirs, key=lambda p: float(p.name))
@@ -225,8 +258,9 @@ def _per_time(
     run: Path, H: float, t: npt.NDArray[np.float64], dp: npt.NDArray[np.float64]
 ) -> list[dict[str, float]]:
     """Each written time with a cloud: bed height 2<z_p>, share of the particles in the top
-    fifth of the box, the parcels' mean vertical velocity, and the median dp since the
-    previous written time."""
+    fifth of the box, the parcels' mean vertical velocity, the particles' elastic force on
+    the bottom wall [N], and the median dp since the previous written time."""
+    contact = _wall_contact(run)
     rows: list[dict[str, float]] = []
     previous = -np.inf
     for d in _times(run):
@@ -236,6 +270,11 @@ def _per_time(
         z = read_positions(cloud / "positions")[:, 2]
         u = cloud / "U"
         vz = read_field_list(u)[:, 2] if u.is_file() and len(z) else np.full(1, np.nan)
+        bottom = float("nan")
+        if contact is not None:
+            radius = 0.5 * (read_field_list(cloud / "d") if (cloud / "d").is_file() else DP)
+            overlap = np.maximum(radius - z, 0.0)
+            bottom = float((contact[0] * np.sqrt(radius) * overlap ** contact[1]).sum())
         time = float(d.name)
         since = (t > previous) & (t <= time + 1e-9)
         rows.append(
@@ -245,6 +284,7 @@ def _per_time(
                 "top": float(np.mean(z > 0.8 * H)) if len(z) else float("nan"),
                 "dp": float(np.median(dp[since])) if since.any() else float("nan"),
                 "vz": float(vz.mean()),
+                "bottom": bottom,
             }
         )
         previous = time
@@ -303,6 +343,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         "method": name.split("-", 1)[1] if "-" in name else name,
         "n": n,
         "W": W,
+        "T": T,
         "H": H,
         "t": t,
         "dp": dp,
@@ -310,6 +351,10 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         "weight": buoyant_weight(int(parcels[-1]), W, T),
         "drag": float(drag[inside].mean() / (W * T)) if inside.any() else float("nan"),
         "accel": float(accel),
+        "bottom": float(np.mean([r["bottom"] for r in window]) / (W * T))
+        if window
+        else float("nan"),
+        "se_bottom": _batch_error(np.array([r["bottom"] for r in window]) / (W * T)),
         "bed": float(heights.mean()) if len(heights) else float("nan"),
         "se_bed": _batch_error(heights),
         "top": float(np.mean([r["top"] for r in window])) if window else float("nan"),
@@ -337,6 +382,7 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
         "± 2 SE",
         "drag/W'",
         "dp/drag",
+        "bottom wall/W'",
         "std [Pa]",
         "± 2 SE",
         "f_mean [Hz]",
@@ -359,7 +405,7 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
             w = r["weight"]
             stats = (
                 f" | {r['mean']:.1f} | {r['mean'] / w:.3f} | {2 * r['se'] / w:.3f}"
-                f" | {r['drag'] / w:.3f} | {r['mean'] / r['drag']:.3f}"
+                f" | {r['drag'] / w:.3f} | {r['mean'] / r['drag']:.3f} | {r['bottom'] / w:.3f}"
                 f" | {r['std']:.1f} | {2 * r['se_std']:.1f} | {r['f_mean']:.2f}"
                 f" | {2 * r['se_f_mean']:.2f} | {r['f_dom']:.2f} | {1e3 * r['bed']:.1f}"
                 f" | {2e3 * r['se_bed']:.1f} | {100 * r['top']:.1f} %"
@@ -428,7 +474,9 @@ def _check_lines(res: list[dict[str, Any]]) -> list[str]:
                 f" {verdict(dev, band, 5.0, r['t_end'] - r['t_start'])}"
                 f" (the drag carries {100 * r['drag'] / r['weight']:.1f} % of W', the bed's"
                 f" mean acceleration {100 * r['accel']:+.1f} %, the walls' contacts"
-                f" {100 * (1 - r['drag'] / r['weight'] + r['accel']):.1f} %)"
+                f" {100 * (1 - r['drag'] / r['weight'] + r['accel']):.1f} %, of which the"
+                f" bottom wall's {100 * r['bottom'] / r['weight']:.1f} %"
+                f" ± {200 * r['se_bottom'] / r['weight']:.1f})"
             )
     by = {(r["method"], r["dx"]): r for r in res}
     for method in sorted({r["method"] for r in res}):
@@ -454,11 +502,16 @@ def _times_text(res: list[dict[str, Any]]) -> str:
         lines += [
             f"## {r['name']}",
             "",
-            "| t [s] | median dp since the previous time [Pa] | bed height [mm] | in top 20 % of H |",
-            "|---|---|---|---|",
+            (
+                "| t [s] | median dp since the previous time [Pa] | bed height [mm]"
+                " | in top 20 % of H | bottom wall/W' |"
+            ),
+            "|---|---|---|---|---|",
         ]
+        load = r["weight"] * r["W"] * r["T"]  # the buoyant weight [N]
         lines += [
-            f"| {x['t']:g} | {x['dp']:.0f} | {1e3 * x['bed']:.1f} | {100 * x['top']:.1f} % |"
+            f"| {x['t']:g} | {x['dp']:.0f} | {1e3 * x['bed']:.1f} | {100 * x['top']:.1f} %"
+            f" | {x['bottom'] / load:.3f} |"
             for x in r["times"]
         ]
         lines.append("")

@@ -20,6 +20,11 @@ from diffagg.cli import main as cli_main
 ROOT = Path(__file__).resolve().parents[2]
 MAKE_RUN = ROOT / "cases" / "case4-fluidization" / "makeRun.py"
 DT = 1e-3
+#: particle 0 pressed 0.1 mm into the bottom wall, particle 1 as far above z = 0.02 m, so
+#: the mean height stays 0.02 m
+OVERLAP = 1e-4
+Z0 = bed.DP / 2 - OVERLAP
+Z1 = 0.02 + (0.01 - Z0)
 
 
 def _signal(t: np.ndarray, mean: float, amp: float, freq: float, noise: float = 0.0):
@@ -143,7 +148,7 @@ def _fake_run(
         z3 = 0.17 if lifted and time == "2" else 0.03  # above 0.8 H = 0.144 m
         (d / "positions").write_text(
             "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class Cloud<basicKinematicCollidingParcel>;\n"
-            f"    object positions;\n}}\n\n3\n(\n(0 0 0.01) 0\n(0 0.01 0.02) 1\n(0 -0.01 {z3}) 2\n)\n"
+            f"    object positions;\n}}\n\n3\n(\n(0 0 {Z0!r}) 0\n(0 0.01 {Z1!r}) 1\n(0 -0.01 {z3}) 2\n)\n"
         )
         vz = 0.1 * (float(time) - 1)  # the bed accelerates upwards at 0.1 m/s2
         (d / "U").write_text(
@@ -160,6 +165,14 @@ def _fake_run(
     if diverged:
         (run / "DIVERGED").write_text("t 0.1213 Co 4.6e7\n")
     return run
+
+
+def _bottom_share() -> float:
+    """Hertz's force of the particle pressed OVERLAP into the bottom (the case's particles
+    E = 1e6 Pa, nu = 0.35; its wall E = 1e6 Pa, nu = 0.23) over the buoyant weight."""
+    e_star = 1 / ((1 - 0.35**2) / 1e6 + (1 - 0.23**2) / 1e6)
+    hertz = 4 / 3 * e_star * np.sqrt(bed.DP / 2) * OVERLAP**1.5
+    return hertz / (bed.buoyant_weight(2000, 30 * bed.DP, 3 * bed.DP) * 30 * 3 * bed.DP**2)
 
 
 def test_report_of_synthetic_runs(tmp_path: Path) -> None:
@@ -185,13 +198,19 @@ def test_report_of_synthetic_runs(tmp_path: Path) -> None:
     assert "| 10.0 % | 5.0 % | 0.01 | 0.100 |" in rows["dx3-diffusion"]
     # a pure sine: no batch-to-batch spread of the mean, so a zero band decides
     assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % (± 0.0): PASS" in text
-    # the drag's share of the weight from the log's momentum sums, over the window only
-    assert "| 1.020 | 0.000 | 0.970 | 1.052 |" in rows["dx3-diffusion"]
+    # the drag's share of the weight from the log's momentum sums, over the window only;
+    # the bottom wall's from Hertz's force of the particle pressed into it (the case's
+    # particles E = 1e6 Pa, nu = 0.35; its wall E = 1e6 Pa, nu = 0.23)
+    bottom = _bottom_share()
+    assert 0.05 < bottom < 0.08
+    assert f"| 1.020 | 0.000 | 0.970 | 1.052 | {bottom:.3f} |" in rows["dx3-diffusion"]
     # and the walls the rest: 1 - 0.97 + 0.1 m/s2 / ((1 - rho_f/rho_p) g) = 4.0 %
     assert (
         "(the drag carries 97.0 % of W', the bed's mean acceleration +1.0 %, the walls'"
-        " contacts 4.0 %)" in text
+        f" contacts 4.0 %, of which the bottom wall's {100 * bottom:.1f} % ± nan)" in text
     )
+    # a diverged run's row has the header's columns
+    assert rows["dx1-pcm"].count("|") == text.splitlines()[0].count("|")
     assert "- diffusion: change dx 3 d_p -> 1 d_p: mean +1.0 % (± 0.0): PASS" in text
     assert "bed +0.0 % (± nan): not resolved (no band" in text
     assert "dx 1.5 d_p" not in text  # no 1.5 d_p run
@@ -246,7 +265,8 @@ def test_folders_without_a_log_are_named_and_skipped(
 
 
 def test_per_time_table_and_t_end(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    """--perTime: each written time's bed height, share in the top fifth, median dp."""
+    """--perTime: each written time's bed height, share in the top fifth, median dp, the
+    bottom wall's load."""
     run = _fake_run(tmp_path / "runs", "dx1-diffusion", 1.0, lifted=True)
     out = tmp_path / "out"
     assert (
@@ -267,6 +287,7 @@ def test_per_time_table_and_t_end(tmp_path: Path, capsys: pytest.CaptureFixture)
     assert [r[0].strip() for r in rows] == ["1", "2"]
     assert [r[2].strip() for r in rows] == ["40.0", "133.3"]
     assert [r[3].strip() for r in rows] == ["0.0 %", "33.3 %"]
+    assert [r[4].strip() for r in rows] == [f"{_bottom_share():.3f}"] * 2
     # median of the sine since the previous written time: its mean
     assert abs(float(rows[1][1]) - weight) < 2
     capsys.readouterr()
