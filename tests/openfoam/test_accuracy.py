@@ -7,6 +7,7 @@ gaussianKernel seeding, richardson smoothing) conserve to 1e-12, serial and on 2
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -135,3 +136,45 @@ def test_uniform_lattice_stays_uniform_with_first_moment_richardson(tmp_path: Pa
     alpha, _ = _run(tmp_path, bandwidth=3, seeding="firstMoment", smoothing="richardson")
     mean = np.pi / 6 * 0.8**3
     assert np.abs(alpha - mean).max() <= 1e-10 * mean
+
+
+@pytest.fixture(scope="module")
+def tets_with_exact_gaussian(tmp_path_factory) -> dict[str, Any]:
+    """Case 3's tetrahedra (12 d_p box, cells of about 2 d_p, 40 particles) and the exact
+    mirror-image Gaussian (b = 6 d_p) cell-averaged by tetrahedral quadrature."""
+    case = tmp_path_factory.mktemp("tets") / "tets"
+    box = ((0, 0, 0), (12 * DP,) * 3)
+    diffagg.tet_mesh(case, lengths=(12 * DP,) * 3, cell_size=2.0 * DP)
+    x, d = diffagg.random_cloud(40, box, DP, seed=2)
+    diffagg.write_cloud(case, x, d)
+    vp = np.pi / 6 * d**3
+    tets, tet_cell, n_cells = R.cell_tets(*R.read_poly_mesh(case))
+    density = partial(
+        R.gaussian_density, positions=x, weights=vp, bandwidth=6 * DP, box=box, boundary="wall"
+    )
+    ref, _ = R.cell_average(tets, tet_cell, n_cells, density, order=3)
+    return {"case": case, "vp": vp, "V": diffagg.cell_volumes(case), "ref": ref}
+
+
+@pytest.mark.parametrize(
+    "entries",
+    [
+        {"seeding": "firstMoment", "smoothing": "richardson", "richardsonCoeffs": {"nSteps": 6}},
+        {"solver": None},  # the defaults: auto falls back to richardson, PCG 1e-6
+    ],
+    ids=["richardson", "default"],
+)
+def test_corrected_laplacian_on_tets_is_stable(tets_with_exact_gaussian, entries) -> None:
+    """Gauss linear corrected on tetrahedra (explicit non-orthogonal correction, large pseudo-time
+    steps): conservative to 1e-12 from both sides, no negative cell, within 10 % L2 of the exact
+    Gaussian (6.3 % measured; the correction kept lagged in the solve's source as well grew
+    the grid-scale modes to 1.5e6 %)."""
+    s = tets_with_exact_gaussian
+    alpha, summary = _run(s["case"], laplacian='"Gauss linear corrected"', **entries)
+    if "smoothing" not in entries:
+        assert summary["smoothingChoice"]["model"] == "richardson"
+    total = s["vp"].sum()
+    assert abs(alpha @ s["V"] - total) <= 1e-12 * total
+    assert summary["fields"][ALPHA]["negative"]["cells"] == 0
+    assert alpha.min() >= 0
+    assert 100 * R.l2_error(alpha, s["ref"], s["V"]) <= 10

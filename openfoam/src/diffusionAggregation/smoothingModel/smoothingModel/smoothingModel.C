@@ -233,9 +233,14 @@ Foam::label Foam::smoothingModel::solveConservative
     }
     else
     {
-        // An explicit non-orthogonal correction lags in the matrix source:
-        // the residual of the fully corrected step instead.  (In v1912
-        // fvMatrix::residual() counts coupled-patch contributions twice.)
+        // A corrected snGrad: the solve saw only the matrix (orthogonal)
+        // part, thetaSteps having replaced the source that held the
+        // explicit correction C.  The residual of the fully corrected
+        // step, r = theta*C(psi) at the solved psi, adds it explicitly at
+        // the new level.  (Keeping C(psi0) in the source as well made r
+        // = theta*C(psi - psi0), which at large steps grows the grid-scale
+        // modes by about dt*|C| per step.  In v1912 fvMatrix::residual()
+        // counts coupled-patch contributions twice.)
         r =
             rhs - rDeltaT*psi.primitiveField()
           + theta*fvcLaplacian(gammaf, psi)().primitiveField();
@@ -440,6 +445,8 @@ Foam::label Foam::smoothingModel::thetaSteps
         tmp<fvScalarMatrix> storage;
         fvScalarMatrix& eqn =
             implicitOperator(gammaf, psi, rDeltaT, theta, storage);
+        // Replaces the matrix's own source: a corrected snGrad's explicit
+        // part is then added by solveConservative at the new level
         eqn.source() = rhs*mesh_.V().field();
 
         nIter += solveConservative
