@@ -43,7 +43,26 @@ MODELS = {
         "richardsonCoeffs": {"nSteps": 6},
         "laplacian": '"Gauss linear corrected"',
     },
+    # no seeding, smoothing or solver entries: what a user gets (the auto column says what
+    # smoothing auto ran)
+    "the default: firstMoment + auto": {"seeding": None, "smoothing": None, "solver": None},
+    "the default: firstMoment + auto, corrected": {
+        "seeding": None,
+        "smoothing": None,
+        "solver": None,
+        "laplacian": '"Gauss linear corrected"',
+    },
 }
+
+
+def auto_ran(summary: dict[str, Any]) -> str:
+    """What smoothing auto ran (the summary's smoothingChoice), empty for a named model."""
+    choice = summary.get("smoothingChoice")
+    if summary["smoothing"] != "auto" or not choice:
+        return ""
+    if choice["model"] == "chebyshev":
+        return f"chebyshev, {choice['stages']} products"
+    return f"{choice['model']} N=6, {choice['solves']} solves"
 
 
 def graded(case: Path) -> tuple[float, float]:
@@ -123,6 +142,7 @@ def main() -> None:
                     "min/max": a.min() / a.max(),
                     "negative cells": summary["fields"]["alpha.particles"]["negative"]["cells"],
                     "quadrature order 3 vs 4": check,
+                    "auto ran": auto_ran(summary),
                 }
             )
     table = write_table(
