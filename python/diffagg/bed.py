@@ -23,12 +23,14 @@ For each run folder (made by ``cases/case4-fluidization/makeRun.py``):
   contacts with the walls, ``accel`` the bed's mean upward acceleration over the window (the mean
   parcel velocity's change between the window's first and last written times) as a share
   of the buoyant weight's;
-- the bottom wall's part of that: the mean over the window's written times of the elastic
-  force of the particles pressed onto the bottom (z = 0), ``sum (4/3) E* sqrt(d/2) delta^b``
-  with ``delta = d/2 - z`` the overlap, E* and b those of the run's wall model
-  (``wallSpringSliderDashpot``: E* from the particles' and the wall's E and nu; its damping
-  averages out over a window), over ``W'``; the rest of the walls' share is the side walls'
-  friction (nan with another wall model);
+- the same from the cloud's side, over the window's written times: the vertical sum of the
+  collision force ``f`` the solver writes for each parcel (pair forces cancel, so it is the
+  walls' contact force), and of it the bottom's (z = 0), from the run's wall model
+  (``wallSpringSliderDashpot``): the spring ``(4/3) E* sqrt(d/2) delta^b`` of the particles
+  pressed ``delta = d/2 - z`` onto it, and the dashpot, whose wall velocity the model takes
+  from the carrier velocity's boundary value: at an inlet the inflow
+  (``interstitialInletVelocity``: its inletVelocity over alpha.air of the host cell), so the
+  dashpot pushes the particles resting on the inlet upwards (nan with another wall model);
 - from the solver log: the largest smoothed solid fraction, the cells clipped at DPMFoam's
   ``alphac`` floor, the largest Courant number, the aggregation's and the carrier
   interpolation's shares of the step, the median relative power imbalance of the drag;
@@ -62,7 +64,7 @@ from ._case import _parsed
 from ._exceptions import ConfigError, PathLike, ReadError
 from ._foamio import _atomic_write, read_field_list
 from ._runner import read_field
-from .formats.openfoam_cloud import read_positions
+from .formats.openfoam_cloud import read_positions, read_positions_cells
 
 __all__ = [
     "analyse",
@@ -223,10 +225,13 @@ def _drag(log: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     return np.array(t), np.array(f)
 
 
-def _wall_contact(run: Path) -> tuple[float, float] | None:
-    """(4/3) E* and the exponent b of a particle's elastic force on a wall,
-    ``(4/3) E* sqrt(d/2) delta^b`` (OpenFOAM's ``wallSpringSliderDashpot``), from the run's
-    ``constant/kinematicCloudProperties``; None for another collision or wall model."""
+def _wall_contact(run: Path) -> dict[str, float] | None:
+    """The particles' contact with a wall in OpenFOAM's ``wallSpringSliderDashpot``, from the
+    run's ``constant/kinematicCloudProperties``: the normal force on a particle of radius r
+    pressed delta into a wall, ``k sqrt(r) delta^b - alpha sqrt(m k sqrt(r)) delta^(1/4) u_n``
+    (k = (4/3) E*, u_n the particle's velocity towards the wall relative to the wall's), the
+    particles' density ``rho`` and the field whose boundary values the model takes as the
+    walls' velocity (``pairCollisionCoeffs U``); None for another collision or wall model."""
     path = run / "constant" / "kinematicCloudProperties"
     props = _parsed(path)
     try:
@@ -244,9 +249,33 @@ def _wall_contact(run: Path) -> tuple[float, float] | None:
             (1 - float(particle["poissonsRatio"]) ** 2) / float(particle["youngsModulus"])
             + (1 - float(wall["poissonsRatio"]) ** 2) / float(wall["youngsModulus"])
         )
-        return 4 / 3 * e_star, float(wall["b"])
+        return {
+            "k": 4 / 3 * e_star,
+            "b": float(wall["b"]),
+            "alpha": float(wall["alpha"]),
+            "rho": float(particle["rho0"]),
+            "U": str(pair["U"]),
+        }
     except KeyError as err:
         raise ReadError(path, f"no entry {err} of the particles' wall contact") from None
+
+
+def _bottom_velocity(run: Path, field: str) -> tuple[float, bool]:
+    """The bottom wall's upward velocity in the particles' wall model: ``field``'s value on
+    the patch ``bottom`` (``0/<field>``), which on an inlet is the inflow, not the wall's
+    (zero). Returns (u_z, interstitial): with ``interstitialInletVelocity`` u_z is its
+    ``inletVelocity``, to be divided by the fluid's volume fraction at the face."""
+    path = run / "0" / field
+    try:
+        patch = _parsed(path)["boundaryField"]["bottom"]
+        kind = str(patch["type"])
+        if kind == "interstitialInletVelocity":
+            return float(list(patch["inletVelocity"].val)[2]), True
+        if kind == "fixedValue":
+            return float(list(patch["value"].val)[2]), False
+        return 0.0, False
+    except (KeyError, AttributeError, IndexError) as err:
+        raise ReadError(path, f"no uniform bottom velocity ({err})") from None
 
 
 def _times(run: Path) -> list[Path]:
@@ -261,6 +290,8 @@ def _per_time(
     fifth of the box, the parcels' mean vertical velocity, the particles' elastic force on
     the bottom wall [N], and the median dp since the previous written time."""
     contact = _wall_contact(run)
+    if contact is not None:
+        u_bottom, interstitial = _bottom_velocity(run, contact["U"])
     rows: list[dict[str, float]] = []
     previous = -np.inf
     for d in _times(run):
@@ -269,12 +300,26 @@ def _per_time(
             continue
         z = read_positions(cloud / "positions")[:, 2]
         u = cloud / "U"
-        vz = read_field_list(u)[:, 2] if u.is_file() and len(z) else np.full(1, np.nan)
-        bottom = float("nan")
-        if contact is not None:
+        vz_all = read_field_list(u)[:, 2] if u.is_file() and len(z) else None
+        vz = vz_all if vz_all is not None else np.full(1, np.nan)
+        bottom = dashpot = float("nan")
+        if contact is not None and len(z):
             radius = 0.5 * (read_field_list(cloud / "d") if (cloud / "d").is_file() else DP)
-            overlap = np.maximum(radius - z, 0.0)
-            bottom = float((contact[0] * np.sqrt(radius) * overlap ** contact[1]).sum())
+            radius = np.broadcast_to(radius, z.shape)
+            on = z < radius  # pressed onto the bottom (z = 0)
+            overlap, r = radius[on] - z[on], radius[on]
+            stiffness = contact["k"] * np.sqrt(r)
+            bottom = float((stiffness * overlap ** contact["b"]).sum())
+            uw = np.full(len(r), u_bottom)
+            if interstitial and on.any():
+                cells = read_positions_cells(cloud / "positions")[1][on]
+                uw = uw / read_field(run, d.name, "alpha.air")[cells]
+            mass = contact["rho"] * np.pi * (2 * r) ** 3 / 6
+            eta = contact["alpha"] * np.sqrt(mass * stiffness) * overlap**0.25
+            if vz_all is not None:
+                dashpot = float((eta * (uw - vz_all[on])).sum())
+        force = cloud / "f"  # the collision force on each parcel (pair forces cancel)
+        contacts = float(read_field_list(force)[:, 2].sum()) if force.is_file() else float("nan")
         time = float(d.name)
         since = (t > previous) & (t <= time + 1e-9)
         rows.append(
@@ -285,6 +330,8 @@ def _per_time(
                 "dp": float(np.median(dp[since])) if since.any() else float("nan"),
                 "vz": float(vz.mean()),
                 "bottom": bottom,
+                "dashpot": dashpot,
+                "contacts": contacts,
             }
         )
         previous = time
@@ -351,10 +398,11 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         "weight": buoyant_weight(int(parcels[-1]), W, T),
         "drag": float(drag[inside].mean() / (W * T)) if inside.any() else float("nan"),
         "accel": float(accel),
-        "bottom": float(np.mean([r["bottom"] for r in window]) / (W * T))
-        if window
-        else float("nan"),
-        "se_bottom": _batch_error(np.array([r["bottom"] for r in window]) / (W * T)),
+        **{
+            key: float(np.mean([r[key] for r in window]) / (W * T)) if window else float("nan")
+            for key in ("bottom", "dashpot", "contacts")
+        },
+        "se_contacts": _batch_error(np.array([r["contacts"] for r in window]) / (W * T)),
         "bed": float(heights.mean()) if len(heights) else float("nan"),
         "se_bed": _batch_error(heights),
         "top": float(np.mean([r["top"] for r in window])) if window else float("nan"),
@@ -382,7 +430,8 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
         "± 2 SE",
         "drag/W'",
         "dp/drag",
-        "bottom wall/W'",
+        "contacts (f)/W'",
+        "bottom/W'",
         "std [Pa]",
         "± 2 SE",
         "f_mean [Hz]",
@@ -405,13 +454,14 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
             w = r["weight"]
             stats = (
                 f" | {r['mean']:.1f} | {r['mean'] / w:.3f} | {2 * r['se'] / w:.3f}"
-                f" | {r['drag'] / w:.3f} | {r['mean'] / r['drag']:.3f} | {r['bottom'] / w:.3f}"
+                f" | {r['drag'] / w:.3f} | {r['mean'] / r['drag']:.3f}"
+                f" | {r['contacts'] / w:.3f} | {(r['bottom'] + r['dashpot']) / w:.3f}"
                 f" | {r['std']:.1f} | {2 * r['se_std']:.1f} | {r['f_mean']:.2f}"
                 f" | {2 * r['se_f_mean']:.2f} | {r['f_dom']:.2f} | {1e3 * r['bed']:.1f}"
                 f" | {2e3 * r['se_bed']:.1f} | {100 * r['top']:.1f} %"
             )
         else:  # statistics of a diverging solution mean nothing
-            stats = " | –" * 14
+            stats = " | –" * 15
         lines.append(
             f"| {r['name']} | {r['status']} | {r['t_end']:.3f}"
             f" | {r['t_start']:.2f}-{r['t_end']:.2f}{stats} | {r['eps_max']:.3f}"
@@ -474,9 +524,11 @@ def _check_lines(res: list[dict[str, Any]]) -> list[str]:
                 f" {verdict(dev, band, 5.0, r['t_end'] - r['t_start'])}"
                 f" (the drag carries {100 * r['drag'] / r['weight']:.1f} % of W', the bed's"
                 f" mean acceleration {100 * r['accel']:+.1f} %, the walls' contacts"
-                f" {100 * (1 - r['drag'] / r['weight'] + r['accel']):.1f} %, of which the"
-                f" bottom wall's {100 * r['bottom'] / r['weight']:.1f} %"
-                f" ± {200 * r['se_bottom'] / r['weight']:.1f})"
+                f" {100 * (1 - r['drag'] / r['weight'] + r['accel']):.1f} %; the cloud's"
+                f" collision force {100 * r['contacts'] / r['weight']:.1f} %"
+                f" ± {200 * r['se_contacts'] / r['weight']:.1f}, of it the bottom's spring"
+                f" {100 * r['bottom'] / r['weight']:.1f} % and dashpot"
+                f" {100 * r['dashpot'] / r['weight']:.1f} %)"
             )
     by = {(r["method"], r["dx"]): r for r in res}
     for method in sorted({r["method"] for r in res}):
@@ -504,14 +556,14 @@ def _times_text(res: list[dict[str, Any]]) -> str:
             "",
             (
                 "| t [s] | median dp since the previous time [Pa] | bed height [mm]"
-                " | in top 20 % of H | bottom wall/W' |"
+                " | in top 20 % of H | contacts (f)/W' | bottom/W' |"
             ),
-            "|---|---|---|---|---|",
+            "|---|---|---|---|---|---|",
         ]
         load = r["weight"] * r["W"] * r["T"]  # the buoyant weight [N]
         lines += [
             f"| {x['t']:g} | {x['dp']:.0f} | {1e3 * x['bed']:.1f} | {100 * x['top']:.1f} %"
-            f" | {x['bottom'] / load:.3f} |"
+            f" | {x['contacts'] / load:.3f} | {(x['bottom'] + x['dashpot']) / load:.3f} |"
             for x in r["times"]
         ]
         lines.append("")

@@ -151,6 +151,10 @@ def _fake_run(
             f"    object positions;\n}}\n\n3\n(\n(0 0 {Z0!r}) 0\n(0 0.01 {Z1!r}) 1\n(0 -0.01 {z3}) 2\n)\n"
         )
         vz = 0.1 * (float(time) - 1)  # the bed accelerates upwards at 0.1 m/s2
+        (d / "f").write_text(
+            "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class vectorField;\n"
+            "    object f;\n}\n\n3\n(\n" + f"(0 0 {F_Z!r})\n" * 3 + ")\n"
+        )
         (d / "U").write_text(
             "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class vectorField;\n"
             "    object U;\n}\n\n3\n(\n" + f"(0 0 {vz!r})\n" * 3 + ")\n"
@@ -167,12 +171,22 @@ def _fake_run(
     return run
 
 
-def _bottom_share() -> float:
-    """Hertz's force of the particle pressed OVERLAP into the bottom (the case's particles
-    E = 1e6 Pa, nu = 0.35; its wall E = 1e6 Pa, nu = 0.23) over the buoyant weight."""
+#: the buoyant weight of the fake runs' 2000 particles [N]
+WEIGHT = bed.buoyant_weight(2000, 30 * bed.DP, 3 * bed.DP) * 30 * 3 * bed.DP**2
+#: each of the 3 parcels' vertical collision force [N] (its f)
+F_Z = 0.01
+
+
+def _bottom_share(vz: float) -> float:
+    """The force of the particle pressed OVERLAP onto the bottom, rising at vz, over the
+    buoyant weight: Hertz's spring (the case's particles E = 1e6 Pa, nu = 0.35, rho 2526;
+    its wall E = 1e6 Pa, nu = 0.23) and the dashpot (alpha 0.01) against a bottom that the
+    wall model moves at the inflow's interstitial velocity, 2.5 m/s / alpha.air 0.6."""
     e_star = 1 / ((1 - 0.35**2) / 1e6 + (1 - 0.23**2) / 1e6)
-    hertz = 4 / 3 * e_star * np.sqrt(bed.DP / 2) * OVERLAP**1.5
-    return hertz / (bed.buoyant_weight(2000, 30 * bed.DP, 3 * bed.DP) * 30 * 3 * bed.DP**2)
+    k = 4 / 3 * e_star * np.sqrt(bed.DP / 2)
+    mass = 2526 * np.pi * bed.DP**3 / 6
+    eta = 0.01 * np.sqrt(mass * k) * OVERLAP**0.25
+    return (k * OVERLAP**1.5 + eta * (2.5 / 0.6 - vz)) / WEIGHT
 
 
 def test_report_of_synthetic_runs(tmp_path: Path) -> None:
@@ -199,15 +213,19 @@ def test_report_of_synthetic_runs(tmp_path: Path) -> None:
     # a pure sine: no batch-to-batch spread of the mean, so a zero band decides
     assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % (± 0.0): PASS" in text
     # the drag's share of the weight from the log's momentum sums, over the window only;
-    # the bottom wall's from Hertz's force of the particle pressed into it (the case's
-    # particles E = 1e6 Pa, nu = 0.35; its wall E = 1e6 Pa, nu = 0.23)
-    bottom = _bottom_share()
-    assert 0.05 < bottom < 0.08
-    assert f"| 1.020 | 0.000 | 0.970 | 1.052 | {bottom:.3f} |" in rows["dx3-diffusion"]
+    # the walls' from the parcels' collision forces, the bottom's from the particle pressed
+    # onto it (mean of t = 1 and 2 s, where it rises at 0 and 0.1 m/s)
+    bottom = (_bottom_share(0.0) + _bottom_share(0.1)) / 2
+    assert 0.05 < bottom < 0.1
+    contacts = 3 * F_Z / WEIGHT
+    assert (
+        f"| 1.020 | 0.000 | 0.970 | 1.052 | {contacts:.3f} | {bottom:.3f} |"
+        in rows["dx3-diffusion"]
+    )
     # and the walls the rest: 1 - 0.97 + 0.1 m/s2 / ((1 - rho_f/rho_p) g) = 4.0 %
     assert (
         "(the drag carries 97.0 % of W', the bed's mean acceleration +1.0 %, the walls'"
-        f" contacts 4.0 %, of which the bottom wall's {100 * bottom:.1f} % ± nan)" in text
+        f" contacts 4.0 %; the cloud's collision force {100 * contacts:.1f} % ± nan" in text
     )
     # a diverged run's row has the header's columns
     assert rows["dx1-pcm"].count("|") == text.splitlines()[0].count("|")
@@ -287,7 +305,8 @@ def test_per_time_table_and_t_end(tmp_path: Path, capsys: pytest.CaptureFixture)
     assert [r[0].strip() for r in rows] == ["1", "2"]
     assert [r[2].strip() for r in rows] == ["40.0", "133.3"]
     assert [r[3].strip() for r in rows] == ["0.0 %", "33.3 %"]
-    assert [r[4].strip() for r in rows] == [f"{_bottom_share():.3f}"] * 2
+    assert [r[4].strip() for r in rows] == [f"{3 * F_Z / WEIGHT:.3f}"] * 2
+    assert [r[5].strip() for r in rows] == [f"{_bottom_share(v):.3f}" for v in (0.0, 0.1)]
     # median of the sine since the previous written time: its mean
     assert abs(float(rows[1][1]) - weight) < 2
     capsys.readouterr()
