@@ -287,8 +287,9 @@ def _per_time(
     run: Path, H: float, t: npt.NDArray[np.float64], dp: npt.NDArray[np.float64]
 ) -> list[dict[str, float]]:
     """Each written time with a cloud: bed height 2<z_p>, share of the particles in the top
-    fifth of the box, the parcels' mean vertical velocity, the particles' elastic force on
-    the bottom wall [N], and the median dp since the previous written time."""
+    fifth of the box, the parcels' mean vertical velocity, the vertical sum of their
+    collision forces, the bottom's spring and dashpot forces on them [N], and the median dp
+    since the previous written time."""
     contact = _wall_contact(run)
     if contact is not None:
         u_bottom, interstitial = _bottom_velocity(run, contact["U"])
