@@ -75,7 +75,7 @@ def positions(
     return p
 
 
-def main() -> None:
+def _args() -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run", type=Path)
     ap.add_argument("--dx", type=float, default=1.0, help="cell size / d_p")
@@ -115,8 +115,11 @@ def main() -> None:
         "model and every patch's rebound; default: the case's 0.09); particle-particle "
         "friction is unchanged",
     )
-    a = ap.parse_args()
+    return ap.parse_args()
 
+
+def _make(a: argparse.Namespace) -> None:
+    """Write the run folder ``a.run`` (replacing an old one)."""
     W, T, H = a.width * DP, a.thick * DP, a.height * DP
     run = a.run
     if run.exists():
@@ -188,6 +191,15 @@ def main() -> None:
         + f"--deltaT {a.deltaT} --n {len(p)}\n"
     )
     (run / "0").exists() or shutil.copytree(run / "0.orig", run / "0")
+
+
+def main() -> None:
+    a = _args()
+    try:
+        _make(a)
+    except SystemExit:
+        shutil.rmtree(a.run, ignore_errors=True)  # no half-made run left behind
+        raise
 
 
 if __name__ == "__main__":
