@@ -64,7 +64,7 @@ from ._case import _parsed
 from ._exceptions import ConfigError, PathLike, ReadError
 from ._foamio import _atomic_write, read_field_list
 from ._runner import read_field
-from .formats.openfoam_cloud import read_positions, read_positions_cells
+from .formats.openfoam_cloud import read_positions_cells
 
 __all__ = [
     "analyse",
@@ -299,7 +299,8 @@ def _per_time(
         cloud = d / "lagrangian" / "kinematicCloud"
         if not (cloud / "positions").is_file():
             continue
-        z = read_positions(cloud / "positions")[:, 2]
+        positions, hosts = read_positions_cells(cloud / "positions")
+        z = positions[:, 2]
         u = cloud / "U"
         vz_all = read_field_list(u)[:, 2] if u.is_file() and len(z) else None
         vz = vz_all if vz_all is not None else np.full(1, np.nan)
@@ -313,8 +314,7 @@ def _per_time(
             bottom = float((stiffness * overlap ** contact["b"]).sum())
             uw = np.full(len(r), u_bottom)
             if interstitial and on.any():
-                cells = read_positions_cells(cloud / "positions")[1][on]
-                uw = uw / read_field(run, d.name, "alpha.air")[cells]
+                uw = uw / read_field(run, d.name, "alpha.air")[hosts[on]]
             mass = contact["rho"] * np.pi * (2 * r) ** 3 / 6
             eta = contact["alpha"] * np.sqrt(mass * stiffness) * overlap**0.25
             if vz_all is not None:
