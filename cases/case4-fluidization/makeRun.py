@@ -115,6 +115,14 @@ def _args() -> argparse.Namespace:
         "model and every patch's rebound; default: the case's 0.09); particle-particle "
         "friction is unchanged",
     )
+    ap.add_argument(
+        "--wallVelocity",
+        choices=("U.walls", "U.air"),
+        default="U.walls",
+        help="the field the wall collision model takes the walls' velocity from: U.walls "
+        "(every wall at rest) or U.air (stock DPMFoam's tutorials: the bottom moves with "
+        "the inflow, 2.5 m/s / alpha.air)",
+    )
     return ap.parse_args()
 
 
@@ -163,6 +171,10 @@ def _make(a: argparse.Namespace) -> None:
         text, n = re.subn(r"(\bmu\s+)0\.09;", rf"\g<1>{a.wallFriction:g};", text)
         if n != 6:
             raise SystemExit(f"{props}: expected 6 wall friction entries (mu 0.09), found {n}")
+    if a.wallVelocity != "U.walls":
+        if "U     U.walls;" not in text:
+            raise SystemExit(f"{props}: expected the line 'U     U.walls;'")
+        text = text.replace("U     U.walls;", f"U     {a.wallVelocity};", 1)
     props.write_text(text)
 
     cd = run / "system/controlDict"
@@ -188,6 +200,7 @@ def _make(a: argparse.Namespace) -> None:
         f"--interpolation {a.interpolation} --sampling {a.sampling} --tolerance {a.tolerance:g} "
         f"--end {a.end} "
         + (f"--wallFriction {a.wallFriction:g} " if a.wallFriction is not None else "")
+        + f"--wallVelocity {a.wallVelocity} "
         + f"--deltaT {a.deltaT} --n {len(p)}\n"
     )
     (run / "0").exists() or shutil.copytree(run / "0.orig", run / "0")

@@ -28,9 +28,10 @@ For each run folder (made by ``cases/case4-fluidization/makeRun.py``):
   walls' contact force), and of it the bottom's (z = 0), from the run's wall model
   (``wallSpringSliderDashpot``): the spring ``(4/3) E* sqrt(d/2) delta^b`` of the particles
   pressed ``delta = d/2 - z`` onto it, and the dashpot, whose wall velocity the model takes
-  from the carrier velocity's boundary value: at an inlet the inflow
-  (``interstitialInletVelocity``: its inletVelocity over alpha.air of the host cell), so the
-  dashpot pushes the particles resting on the inlet upwards (nan with another wall model);
+  from the boundary value of the field ``pairCollisionCoeffs U`` names: zero with the case's
+  ``U.walls``; with U.air, at an inlet, the inflow (``interstitialInletVelocity``: its
+  inletVelocity over alpha.air of the host cell), so the dashpot pushes the particles
+  resting on the inlet upwards (nan with another wall model);
 - from the solver log: the largest smoothed solid fraction, the cells clipped at DPMFoam's
   ``alphac`` floor, the largest Courant number, the aggregation's and the carrier
   interpolation's shares of the step, the median relative power imbalance of the drag;

@@ -195,8 +195,12 @@ def _volumes(run: Path, time: str) -> tuple[float, float]:
 def test_smoothing_none_is_stock_dpmfoam(tmp_path: Path) -> None:
     if shutil.which("DPMFoam", path=_env()["PATH"]) is None:
         pytest.fail("Debian's DPMFoam is not installed")
-    ours = _make(tmp_path / "ours", "none", scene=SCENE_NO_CONTACT)
-    stock = _make(tmp_path / "stock", "none", solver="DPMFoam", scene=SCENE_NO_CONTACT)
+    # Stock DPMFoam can only give the wall model a field it solves for (U.air)
+    stock_walls = ["--wallVelocity", "U.air"]
+    ours = _make(tmp_path / "ours", "none", scene=SCENE_NO_CONTACT, options=stock_walls)
+    stock = _make(
+        tmp_path / "stock", "none", solver="DPMFoam", scene=SCENE_NO_CONTACT, options=stock_walls
+    )
     assert "move-collide subCycles" in (stock / "log.DPMFoam").read_text()
     _assert_no_contact(stock)
     for t in TIMES:

@@ -103,7 +103,10 @@ def _fake_run(
     """A run folder as makeRun.py + diffusionDPMFoam leave it, with a synthetic signal."""
     run = folder / name
     subprocess.run(
-        [sys.executable, str(MAKE_RUN), str(run), "--dx", "3", "--end", "2"],
+        # the bottom moving with the inflow (the wall model's velocity from U.air): the
+        # interstitial inlet's path; walls at rest (U.walls) in tests/openfoam/test_wall_velocity
+        [sys.executable, str(MAKE_RUN), str(run), "--dx", "3", "--end", "2"]
+        + ["--wallVelocity", "U.air"],
         check=True,
         capture_output=True,
     )

@@ -134,6 +134,8 @@ basicKinematicTypeCloud kinematicCloud
     g
 );
 
+#include "wallVelocity.H"
+
 // Particle fraction upper limit
 scalar alphacMin
 (
