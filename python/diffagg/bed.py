@@ -285,12 +285,17 @@ def _times(run: Path) -> list[Path]:
 
 
 def _per_time(
-    run: Path, H: float, t: npt.NDArray[np.float64], dp: npt.NDArray[np.float64]
+    run: Path,
+    H: float,
+    t: npt.NDArray[np.float64],
+    dp: npt.NDArray[np.float64],
+    W: float = float("inf"),
 ) -> list[dict[str, float]]:
     """Each written time with a cloud: bed height 2<z_p>, share of the particles in the top
     fifth of the box, the parcels' mean vertical velocity, the vertical sum of their
-    collision forces, the bottom's spring and dashpot forces on them [N], and the median dp
-    since the previous written time."""
+    collision forces, the bottom's spring and dashpot forces on them [N], the number of
+    particles on the bottom and of them in its corners (touching a side wall y = ±W/2 too),
+    and the median dp since the previous written time."""
     contact = _wall_contact(run)
     if contact is not None:
         u_bottom, interstitial = _bottom_velocity(run, contact["U"])
@@ -306,10 +311,12 @@ def _per_time(
         vz_all = read_field_list(u)[:, 2] if u.is_file() and len(z) else None
         vz = vz_all if vz_all is not None else np.full(1, np.nan)
         bottom = dashpot = float("nan")
+        radius = 0.5 * (read_field_list(cloud / "d") if (cloud / "d").is_file() else DP)
+        radius = np.broadcast_to(radius, z.shape)
+        on = z < radius  # pressed onto the bottom (z = 0)
+        n_bottom = int(on.sum())
+        n_corner = int((on & (np.abs(positions[:, 1]) > W / 2 - radius)).sum())
         if contact is not None and len(z):
-            radius = 0.5 * (read_field_list(cloud / "d") if (cloud / "d").is_file() else DP)
-            radius = np.broadcast_to(radius, z.shape)
-            on = z < radius  # pressed onto the bottom (z = 0)
             overlap, r = radius[on] - z[on], radius[on]
             stiffness = contact["k"] * np.sqrt(r)
             bottom = float((stiffness * overlap ** contact["b"]).sum())
@@ -334,10 +341,30 @@ def _per_time(
                 "bottom": bottom,
                 "dashpot": dashpot,
                 "contacts": contacts,
+                "n_bottom": n_bottom,
+                "n_corner": n_corner,
             }
         )
         previous = time
     return rows
+
+
+def bottom_by_phase(rows: list[dict[str, float]], weight: float, area: float) -> dict[str, float]:
+    """The bottom's force (spring + dashpot) as a share of the buoyant weight, averaged over
+    the written times ``rows`` where the median dp since the previous time is below W'
+    (``low``: the bed falls back onto the inlet) and where it is not (``high``: the drag
+    lifts it), and the share ``n_low`` of the times below; ``weight`` is W' [Pa], ``area``
+    the bed's cross-section [m2]."""
+    dp = np.array([r["dp"] for r in rows], dtype=float)
+    force = np.array([r["bottom"] + r["dashpot"] for r in rows], dtype=float) / (weight * area)
+    ok = np.isfinite(dp) & np.isfinite(force)
+    low = ok & (dp < weight)
+    high = ok & ~low
+    return {
+        "low": float(force[low].mean()) if low.any() else float("nan"),
+        "high": float(force[high].mean()) if high.any() else float("nan"),
+        "n_low": float(low.sum() / ok.sum()) if ok.any() else float("nan"),
+    }
 
 
 def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> dict[str, Any]:
@@ -370,7 +397,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         except (IndexError, ValueError) as err:
             raise ReadError(diverged, "expected 't <time> Co <Courant number>'") from err
 
-    times = _per_time(run, H, t, dp)
+    times = _per_time(run, H, t, dp, W)
     window = [r for r in times if stats["t_start"] <= r["t"] <= stats["t_end"] + 1e-9]
     heights = np.array([r["bed"] for r in window])
     # the bed's mean acceleration over the window, per g' = (1 - rho_f/rho_p) g
@@ -405,6 +432,11 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
             for key in ("bottom", "dashpot", "contacts")
         },
         "se_contacts": _batch_error(np.array([r["contacts"] for r in window]) / (W * T)),
+        "n_bottom": float(np.mean([r["n_bottom"] for r in window])) if window else float("nan"),
+        "corner": float(
+            sum(r["n_corner"] for r in window) / max(sum(r["n_bottom"] for r in window), 1)
+        ),
+        "phase": bottom_by_phase(window, buoyant_weight(int(parcels[-1]), W, T), W * T),
         "bed": float(heights.mean()) if len(heights) else float("nan"),
         "se_bed": _batch_error(heights),
         "top": float(np.mean([r["top"] for r in window])) if window else float("nan"),
@@ -530,7 +562,12 @@ def _check_lines(res: list[dict[str, Any]]) -> list[str]:
                 f" collision force {100 * r['contacts'] / r['weight']:.1f} %"
                 f" ± {200 * r['se_contacts'] / r['weight']:.1f}, of it the bottom's spring"
                 f" {100 * r['bottom'] / r['weight']:.1f} % and dashpot"
-                f" {100 * r['dashpot'] / r['weight']:.1f} %)"
+                f" {100 * r['dashpot'] / r['weight']:.1f} %; the bottom's force at the"
+                f" written times with dp below W' ({100 * r['phase']['n_low']:.0f} % of them)"
+                f" {100 * r['phase']['low']:.1f} % of W', at the others"
+                f" {100 * r['phase']['high']:.1f} %; on the bottom {r['n_bottom']:.1f}"
+                f" particles on average, {100 * r['corner']:.0f} % of them in its corners"
+                " against a side wall)"
             )
     by = {(r["method"], r["dx"]): r for r in res}
     for method in sorted({r["method"] for r in res}):
@@ -558,14 +595,16 @@ def _times_text(res: list[dict[str, Any]]) -> str:
             "",
             (
                 "| t [s] | median dp since the previous time [Pa] | bed height [mm]"
-                " | in top 20 % of H | contacts (f)/W' | bottom/W' |"
+                " | in top 20 % of H | contacts (f)/W' | bottom/W' | particles on the bottom"
+                " | of them in its corners |"
             ),
-            "|---|---|---|---|---|---|",
+            "|---|---|---|---|---|---|---|---|",
         ]
         load = r["weight"] * r["W"] * r["T"]  # the buoyant weight [N]
         lines += [
             f"| {x['t']:g} | {x['dp']:.0f} | {1e3 * x['bed']:.1f} | {100 * x['top']:.1f} %"
-            f" | {x['contacts'] / load:.3f} | {(x['bottom'] + x['dashpot']) / load:.3f} |"
+            f" | {x['contacts'] / load:.3f} | {(x['bottom'] + x['dashpot']) / load:.3f}"
+            f" | {x['n_bottom']} | {x['n_corner']} |"
             for x in r["times"]
         ]
         lines.append("")

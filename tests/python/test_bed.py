@@ -318,3 +318,18 @@ def test_per_time_table_and_t_end(tmp_path: Path, capsys: pytest.CaptureFixture)
     )
     assert "--tEnd 0.5 must be after --tStart 1" in capsys.readouterr().err
     assert not (out / "x").exists()
+
+
+def test_bottom_force_by_phase() -> None:
+    """The bottom's share of W' split by whether dp is below W' at the written time."""
+    w, area = 700.0, 2e-3
+    rows = [
+        {"dp": 500.0, "bottom": 0.2 * w * area, "dashpot": 0.0},
+        {"dp": 600.0, "bottom": 0.05 * w * area, "dashpot": 0.05 * w * area},
+        {"dp": 900.0, "bottom": 0.0, "dashpot": 0.0},
+        {"dp": float("nan"), "bottom": 1.0, "dashpot": 1.0},  # no dp since the last time
+    ]
+    phase = bed.bottom_by_phase(rows, w, area)
+    assert phase["low"] == pytest.approx(0.15)
+    assert phase["high"] == pytest.approx(0.0)
+    assert phase["n_low"] == pytest.approx(2 / 3)
