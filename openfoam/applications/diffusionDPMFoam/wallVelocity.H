@@ -12,7 +12,7 @@ autoPtr<volVectorField> wallVelocityPtr;
 
     const dictionary* collisionCoeffsPtr = subModels.findDict
     (
-        subModels.get<word>("collisionModel") + "Coeffs"
+        subModels.lookupOrDefault<word>("collisionModel", "none") + "Coeffs"
     );
 
     if (collisionCoeffsPtr && collisionCoeffsPtr->found("U"))
