@@ -383,6 +383,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
     interp = np.array(re.findall(rf"interpolation time: ({NUM}) s of step", log), dtype=float)
     power = np.array(re.findall(rf"power balance: .* relDifference ({NUM})", log), dtype=float)
     co = np.array(re.findall(rf"Courant Number mean: {NUM} max: ({NUM})", log), dtype=float)
+    clock = re.findall(rf"ExecutionTime = ({NUM}) s\s+ClockTime = ({NUM}) s", log)
     t, dp = pressure_drop(run)
     stats = signal_statistics(t, dp, t_start, t_end)
     t_drag, drag = _drag(log)
@@ -446,6 +447,9 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         "interp": float(interp.sum() / cost[:, 1].sum()),
         "power": float(np.median(power)) if len(power) else float("nan"),
         "s_per_step": float(cost[:, 1].mean()),
+        # the solver's CPU and wall time at its last step (rank 0's)
+        "cpu": float(clock[-1][0]) if clock else float("nan"),
+        "wall": float(clock[-1][1]) if clock else float("nan"),
         "co_max": float(co.max()) if len(co) else float("nan"),
         "alpha": (float(last[-1].name), read_field(run, last[-1].name, "alpha.air"))
         if last
@@ -481,6 +485,8 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
         "interpolation / step",
         "power imbalance (median)",
         "s/step",
+        "CPU [s]",
+        "wall [s]",
     ]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in res:
@@ -500,7 +506,8 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
             f"| {r['name']} | {r['status']} | {r['t_end']:.3f}"
             f" | {r['t_start']:.2f}-{r['t_end']:.2f}{stats} | {r['eps_max']:.3f}"
             f" | {r['clipped_max']} | {r['co_max']:.3g} | {100 * r['cost']:.1f} %"
-            f" | {100 * r['interp']:.1f} % | {r['power']:.2g} | {r['s_per_step']:.3f} |"
+            f" | {100 * r['interp']:.1f} % | {r['power']:.2g} | {r['s_per_step']:.3f}"
+            f" | {r['cpu']:.0f} | {r['wall']:.0f} |"
         )
     return lines
 

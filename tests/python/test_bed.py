@@ -142,6 +142,7 @@ def _fake_run(
             "aggregation time: 0.01 s of step 0.1 s",
             "interpolation time: 0.005 s of step 0.1 s",
             f"power balance: particles 1 fluid 1 relDifference {1e-3 * (i + 1)}",
+            f"ExecutionTime = {1.5 * (i + 1):g} s  ClockTime = {2 * (i + 1)} s",
         ]
     (run / bed.LOG).write_text("\n".join(lines) + "\n")
     nx, ny, nz = 1, 10, 24
@@ -213,6 +214,8 @@ def test_report_of_synthetic_runs(tmp_path: Path) -> None:
     # (2 samples of the height: no batch band); the solver log's shares and power imbalance
     assert "| 40.0 | nan | 0.0 % | 0.690 | 2 |" in rows["dx3-diffusion"]
     assert "| 10.0 % | 5.0 % | 0.01 | 0.100 |" in rows["dx3-diffusion"]
+    # the solver's CPU and wall time at its last step
+    assert rows["dx3-diffusion"].endswith("| 0.100 | 30 | 40 |")
     # a pure sine: no batch-to-batch spread of the mean, so a zero band decides
     assert "- dx3-diffusion: mean dp within 5 % of W': +2.0 % (± 0.0): PASS" in text
     # the drag's share of the weight from the log's momentum sums, over the window only;
