@@ -289,7 +289,7 @@ def _per_time(
     H: float,
     t: npt.NDArray[np.float64],
     dp: npt.NDArray[np.float64],
-    W: float = float("inf"),
+    W: float,
 ) -> list[dict[str, float]]:
     """Each written time with a cloud: bed height 2<z_p>, share of the particles in the top
     fifth of the box, the parcels' mean vertical velocity, the vertical sum of their
@@ -411,6 +411,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
     )
     last = [d for d in _times(run) if (d / "alpha.air").is_file()]
     name = run.name
+    weight = buoyant_weight(int(parcels[-1]), W, T)
     return {
         **stats,
         "name": name,
@@ -425,7 +426,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         "t": t,
         "dp": dp,
         "times": times,
-        "weight": buoyant_weight(int(parcels[-1]), W, T),
+        "weight": weight,
         "drag": float(drag[inside].mean() / (W * T)) if inside.any() else float("nan"),
         "accel": float(accel),
         **{
@@ -437,7 +438,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         "corner": float(
             sum(r["n_corner"] for r in window) / max(sum(r["n_bottom"] for r in window), 1)
         ),
-        "phase": bottom_by_phase(window, buoyant_weight(int(parcels[-1]), W, T), W * T),
+        "phase": bottom_by_phase(window, weight, W * T),
         "bed": float(heights.mean()) if len(heights) else float("nan"),
         "se_bed": _batch_error(heights),
         "top": float(np.mean([r["top"] for r in window])) if window else float("nan"),

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import gzip
+import os
 import shutil
+import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +14,29 @@ import numpy as np
 import diffagg
 
 ALPHA, U, F = "alpha.particles", "U.particles", "F.particles"
+
+ROOT = Path(__file__).resolve().parents[2]
+#: Case 4 (diffusionDPMFoam's bed) and its particles' diameter [m]
+CASE4 = ROOT / "cases" / "case4-fluidization"
+DP = 2.5e-3
+
+
+def solver_env() -> dict[str, str]:
+    """The OpenFOAM environment with this checkout's solver and library first."""
+    env = dict(os.environ)
+    plat = ROOT / "platforms" / env.get("WM_OPTIONS", "linux64GccDPInt32Opt")
+    env["PATH"] = f"{plat / 'bin'}:{env.get('PATH', '')}"
+    env["LD_LIBRARY_PATH"] = f"{plat / 'lib'}:{env.get('LD_LIBRARY_PATH', '')}"
+    return env
+
+
+def run_logged(cmd: list[str], cwd: Path, log: str) -> None:
+    """Run ``cmd`` in ``cwd`` with :func:`solver_env`, its output in ``cwd/log``; must succeed."""
+    with open(cwd / log, "w") as f:
+        r = subprocess.run(
+            cmd, check=False, cwd=cwd, stdout=f, stderr=subprocess.STDOUT, env=solver_env()
+        )
+    assert r.returncode == 0, f"{' '.join(cmd)} failed, see {cwd / log}"
 
 
 def box_case(

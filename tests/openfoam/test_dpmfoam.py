@@ -9,7 +9,6 @@ written cloud (diameters) against the cell integrals of the written alpha.air.
 
 from __future__ import annotations
 
-import os
 import re
 import shutil
 import subprocess
@@ -19,9 +18,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-CASE = ROOT / "cases" / "case4-fluidization"
-DP = 2.5e-3
+from ._helpers import CASE4 as CASE
+from ._helpers import DP, run_logged, solver_env
+
 NSTEPS = 20
 # A tiny, dense bed (lattice spacing 0.99 d_p: particles collide from step 1)
 SCENE = [
@@ -60,23 +59,6 @@ TIMES = ["0.001", "0.002"]
 NUM = r"([-+0-9.eE]+)"
 
 
-def _env() -> dict[str, str]:
-    """The OpenFOAM environment with this checkout's solver and library first."""
-    env = dict(os.environ)
-    plat = ROOT / "platforms" / env.get("WM_OPTIONS", "linux64GccDPInt32Opt")
-    env["PATH"] = f"{plat / 'bin'}:{env.get('PATH', '')}"
-    env["LD_LIBRARY_PATH"] = f"{plat / 'lib'}:{env.get('LD_LIBRARY_PATH', '')}"
-    return env
-
-
-def _sh(cmd: list[str], cwd: Path, log: str) -> None:
-    with open(cwd / log, "w") as f:
-        r = subprocess.run(
-            cmd, check=False, cwd=cwd, stdout=f, stderr=subprocess.STDOUT, env=_env()
-        )
-    assert r.returncode == 0, f"{' '.join(cmd)} failed, see {cwd / log}"
-
-
 def _edit(path: Path, old: str, new: str) -> None:
     text = path.read_text()
     assert old in text, (path, old)
@@ -113,10 +95,10 @@ def _make(
     )
     if edit is not None:
         edit(run)
-    _sh(["blockMesh"], run, "log.blockMesh")
+    run_logged(["blockMesh"], run, "log.blockMesh")
     if nprocs > 1:
-        _sh(["decomposePar"], run, "log.decomposePar")
-        _sh(
+        run_logged(["decomposePar"], run, "log.decomposePar")
+        run_logged(
             [
                 "mpirun",
                 "-np",
@@ -132,7 +114,7 @@ def _make(
             f"log.{solver}",
         )
     else:
-        _sh([solver], run, f"log.{solver}")
+        run_logged([solver], run, f"log.{solver}")
     return run
 
 
@@ -193,7 +175,7 @@ def _volumes(run: Path, time: str) -> tuple[float, float]:
 
 
 def test_smoothing_none_is_stock_dpmfoam(tmp_path: Path) -> None:
-    if shutil.which("DPMFoam", path=_env()["PATH"]) is None:
+    if shutil.which("DPMFoam", path=solver_env()["PATH"]) is None:
         pytest.fail("Debian's DPMFoam is not installed")
     # Stock DPMFoam can only give the wall model a field it solves for (U.air)
     stock_walls = ["--wallVelocity", "U.air"]
@@ -336,9 +318,9 @@ def test_bad_interpolation_keys_are_refused(
         check=True,
     )
     _edit(run / "constant/diffusionAggregateDict", old, new)
-    _sh(["blockMesh"], run, "log.blockMesh")
+    run_logged(["blockMesh"], run, "log.blockMesh")
     r = subprocess.run(
-        ["diffusionDPMFoam"], cwd=run, capture_output=True, text=True, env=_env(), check=False
+        ["diffusionDPMFoam"], cwd=run, capture_output=True, text=True, env=solver_env(), check=False
     )
     out = r.stdout + r.stderr
     assert r.returncode != 0

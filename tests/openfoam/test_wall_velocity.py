@@ -21,7 +21,8 @@ import pytest
 
 from diffagg import bed
 
-from .test_dpmfoam import CASE, DP, _env, _sh
+from ._helpers import CASE4 as CASE
+from ._helpers import DP, run_logged, solver_env
 
 #: one particle, its centre 0.49 d_p above the bottom: pressed 0.01 d_p into the inlet
 SCENE = ["--n", "1", "--width", "12", "--thick", "3", "--height", "24", "--dx", "1.5"]
@@ -51,13 +52,13 @@ def _one_particle(run: Path, wall_velocity: str) -> Path:
     positions = run / "constant/kinematicCloudPositions"
     header = positions.read_text().split("\n\n")[0]
     positions.write_text(f"{header}\n\n1\n(\n(0 {0.12 * DP} {0.49 * DP})\n)\n")
-    _sh(["blockMesh"], run, "log.blockMesh")
+    run_logged(["blockMesh"], run, "log.blockMesh")
     return run
 
 
 def _bottom_forces(run: Path) -> dict[str, float]:
     """The written collision force (vertical) and the wall model's spring and dashpot."""
-    row = bed._per_time(run, 24 * DP, np.zeros(1), np.zeros(1))[-1]
+    row = bed._per_time(run, 24 * DP, np.zeros(1), np.zeros(1), 12 * DP)[-1]
     assert row["t"] == float(STEP)
     return row
 
@@ -65,7 +66,7 @@ def _bottom_forces(run: Path) -> dict[str, float]:
 @pytest.mark.parametrize("wall_velocity", ["U.walls", "U.air"])
 def test_the_inlet_is_a_wall_at_rest_with_U_walls(tmp_path: Path, wall_velocity: str) -> None:
     run = _one_particle(tmp_path / "run", wall_velocity)
-    _sh(["diffusionDPMFoam"], run, "log.diffusionDPMFoam")
+    run_logged(["diffusionDPMFoam"], run, "log.diffusionDPMFoam")
     log = (run / "log.diffusionDPMFoam").read_text()
     reads = "Reading the collision model's wall velocity U.walls" in log
     assert reads == (wall_velocity == "U.walls")
@@ -87,7 +88,7 @@ def test_a_missing_wall_velocity_field_is_refused(tmp_path: Path) -> None:
     run = _one_particle(tmp_path / "run", "U.walls")
     (run / "0/U.walls").unlink()
     r = subprocess.run(
-        ["diffusionDPMFoam"], cwd=run, capture_output=True, text=True, env=_env(), check=False
+        ["diffusionDPMFoam"], cwd=run, capture_output=True, text=True, env=solver_env(), check=False
     )
     out = r.stdout + r.stderr
     assert r.returncode != 0
