@@ -91,6 +91,14 @@ def _args() -> argparse.Namespace:
         "(weighted) or S(U) (plain); off: raw (aggregation only)",
     )
     ap.add_argument(
+        "--dragVoidage",
+        choices=("smoothed", "fluid"),
+        default="smoothed",
+        help="the voidage the cloud's drag reads: smoothed, S(alpha.air) (the interpolation's "
+        "fields (U.air alpha.air)), or fluid, the fluid's own alpha.air, already the "
+        "aggregated 1 - S(theta) (fields (U.air))",
+    )
+    ap.add_argument(
         "--sampling",
         default="cellPoint",
         help="the cloud's interpolation scheme of U.air (cell: host-cell value)",
@@ -161,6 +169,10 @@ def _make(a: argparse.Namespace) -> None:
         text = text.replace("smooth          true;", "smooth          false;", 1)
     else:
         text = text.replace("velocity        weighted;", f"velocity        {a.interpolation};", 1)
+    if a.dragVoidage == "fluid":
+        if "fields          (U.air alpha.air);" not in text:
+            raise SystemExit(f"{agg}: expected the line 'fields          (U.air alpha.air);'")
+        text = text.replace("fields          (U.air alpha.air);", "fields          (U.air);", 1)
     text = text.replace("tolerance       1e-4;", f"tolerance       {a.tolerance:g};", 1)
     agg.write_text(text)
     props = run / "constant/kinematicCloudProperties"
@@ -201,6 +213,7 @@ def _make(a: argparse.Namespace) -> None:
         f"--end {a.end} "
         + (f"--wallFriction {a.wallFriction:g} " if a.wallFriction is not None else "")
         + f"--wallVelocity {a.wallVelocity} "
+        + f"--dragVoidage {a.dragVoidage} "
         + f"--deltaT {a.deltaT} --n {len(p)}\n"
     )
     (run / "0").exists() or shutil.copytree(run / "0.orig", run / "0")

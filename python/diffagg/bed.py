@@ -290,12 +290,15 @@ def _per_time(
     t: npt.NDArray[np.float64],
     dp: npt.NDArray[np.float64],
     W: float,
+    cell_volume: float,
 ) -> list[dict[str, float]]:
     """Each written time with a cloud: bed height 2<z_p>, share of the particles in the top
     fifth of the box, the parcels' mean vertical velocity, the vertical sum of their
     collision forces, the bottom's spring and dashpot forces on them [N], the number of
     particles on the bottom and of them in its corners (touching a side wall y = ±W/2 too),
-    and the median dp since the previous written time."""
+    the mean voidage of those particles' host cells, unsmoothed (PCM: 1 - the particle volume
+    the cell holds / ``cell_volume``) and the fluid's (the written alpha.air), and the median
+    dp since the previous written time."""
     contact = _wall_contact(run)
     if contact is not None:
         u_bottom, interstitial = _bottom_velocity(run, contact["U"])
@@ -316,13 +319,19 @@ def _per_time(
         on = z < radius  # pressed onto the bottom (z = 0)
         n_bottom = int(on.sum())
         n_corner = int((on & (np.abs(positions[:, 1]) > W / 2 - radius)).sum())
+        alpha_pcm = alpha_fluid = float("nan")
+        if on.any():
+            alpha = read_field(run, d.name, "alpha.air")
+            solid = np.bincount(hosts, np.pi / 6 * (2 * radius) ** 3, len(alpha))
+            alpha_pcm = float(1 - solid[hosts[on]].mean() / cell_volume)
+            alpha_fluid = float(alpha[hosts[on]].mean())
         if contact is not None and len(z):
             overlap, r = radius[on] - z[on], radius[on]
             stiffness = contact["k"] * np.sqrt(r)
             bottom = float((stiffness * overlap ** contact["b"]).sum())
             uw = np.full(len(r), u_bottom)
             if interstitial and on.any():
-                uw = uw / read_field(run, d.name, "alpha.air")[hosts[on]]
+                uw = uw / alpha[hosts[on]]
             mass = contact["rho"] * np.pi * (2 * r) ** 3 / 6
             eta = contact["alpha"] * np.sqrt(mass * stiffness) * overlap**0.25
             if vz_all is not None:
@@ -343,6 +352,8 @@ def _per_time(
                 "contacts": contacts,
                 "n_bottom": n_bottom,
                 "n_corner": n_corner,
+                "alpha_pcm": alpha_pcm,
+                "alpha_fluid": alpha_fluid,
             }
         )
         previous = time
@@ -365,6 +376,12 @@ def bottom_by_phase(rows: list[dict[str, float]], weight: float, area: float) ->
         "high": float(force[high].mean()) if high.any() else float("nan"),
         "n_low": float(low.sum() / ok.sum()) if ok.any() else float("nan"),
     }
+
+
+def _mean_on_bottom(rows: list[dict[str, float]], key: str) -> float:
+    """The mean of a per-time mean over the particles on the bottom, over all of them."""
+    n = sum(r["n_bottom"] for r in rows)
+    return sum(r[key] * r["n_bottom"] for r in rows if r["n_bottom"]) / n if n else float("nan")
 
 
 def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> dict[str, Any]:
@@ -398,7 +415,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         except (IndexError, ValueError) as err:
             raise ReadError(diverged, "expected 't <time> Co <Courant number>'") from err
 
-    times = _per_time(run, H, t, dp, W)
+    times = _per_time(run, H, t, dp, W, T * W * H / (n[0] * n[1] * n[2]))
     window = [r for r in times if stats["t_start"] <= r["t"] <= stats["t_end"] + 1e-9]
     heights = np.array([r["bed"] for r in window])
     # the bed's mean acceleration over the window, per g' = (1 - rho_f/rho_p) g
@@ -435,6 +452,8 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         },
         "se_contacts": _batch_error(np.array([r["contacts"] for r in window]) / (W * T)),
         "n_bottom": float(np.mean([r["n_bottom"] for r in window])) if window else float("nan"),
+        # the voidage of the bottom particles' host cells, over all of them in the window
+        **{key: _mean_on_bottom(window, key) for key in ("alpha_pcm", "alpha_fluid")},
         "corner": float(
             sum(r["n_corner"] for r in window) / max(sum(r["n_bottom"] for r in window), 1)
         ),
@@ -471,6 +490,7 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
         "dp/drag",
         "contacts (f)/W'",
         "bottom/W'",
+        "voidage on the bottom: PCM / fluid",
         "std [Pa]",
         "± 2 SE",
         "f_mean [Hz]",
@@ -497,12 +517,13 @@ def _table_lines(res: list[dict[str, Any]]) -> list[str]:
                 f" | {r['mean']:.1f} | {r['mean'] / w:.3f} | {2 * r['se'] / w:.3f}"
                 f" | {r['drag'] / w:.3f} | {r['mean'] / r['drag']:.3f}"
                 f" | {r['contacts'] / w:.3f} | {(r['bottom'] + r['dashpot']) / w:.3f}"
+                f" | {r['alpha_pcm']:.3f} / {r['alpha_fluid']:.3f}"
                 f" | {r['std']:.1f} | {2 * r['se_std']:.1f} | {r['f_mean']:.2f}"
                 f" | {2 * r['se_f_mean']:.2f} | {r['f_dom']:.2f} | {1e3 * r['bed']:.1f}"
                 f" | {2e3 * r['se_bed']:.1f} | {100 * r['top']:.1f} %"
             )
         else:  # statistics of a diverging solution mean nothing
-            stats = " | –" * 15
+            stats = " | –" * (head.index("in top 20 % of H") - head.index("mean dp [Pa]") + 1)
         lines.append(
             f"| {r['name']} | {r['status']} | {r['t_end']:.3f}"
             f" | {r['t_start']:.2f}-{r['t_end']:.2f}{stats} | {r['eps_max']:.3f}"
@@ -575,7 +596,9 @@ def _check_lines(res: list[dict[str, Any]]) -> list[str]:
                 f" {100 * r['phase']['low']:.1f} % of W', at the others"
                 f" {100 * r['phase']['high']:.1f} %; on the bottom {r['n_bottom']:.1f}"
                 f" particles on average, {100 * r['corner']:.0f} % of them in its corners"
-                " against a side wall)"
+                f" against a side wall, the voidage of their host cells"
+                f" {r['alpha_pcm']:.3f} unsmoothed (PCM) and {r['alpha_fluid']:.3f} in the"
+                " fluid)"
             )
     by = {(r["method"], r["dx"]): r for r in res}
     for method in sorted({r["method"] for r in res}):
@@ -604,15 +627,16 @@ def _times_text(res: list[dict[str, Any]]) -> str:
             (
                 "| t [s] | median dp since the previous time [Pa] | bed height [mm]"
                 " | in top 20 % of H | contacts (f)/W' | bottom/W' | particles on the bottom"
-                " | of them in its corners |"
+                " | of them in its corners | their cells' voidage: PCM | fluid |"
             ),
-            "|---|---|---|---|---|---|---|---|",
+            "|---|---|---|---|---|---|---|---|---|---|",
         ]
         load = r["weight"] * r["W"] * r["T"]  # the buoyant weight [N]
         lines += [
             f"| {x['t']:g} | {x['dp']:.0f} | {1e3 * x['bed']:.1f} | {100 * x['top']:.1f} %"
             f" | {x['contacts'] / load:.3f} | {(x['bottom'] + x['dashpot']) / load:.3f}"
-            f" | {x['n_bottom']} | {x['n_corner']} |"
+            f" | {x['n_bottom']} | {x['n_corner']} | {x['alpha_pcm']:.3f}"
+            f" | {x['alpha_fluid']:.3f} |"
             for x in r["times"]
         ]
         lines.append("")

@@ -228,6 +228,9 @@ def test_report_of_synthetic_runs(tmp_path: Path) -> None:
         f"| 1.020 | 0.000 | 0.970 | 1.052 | {contacts:.3f} | {bottom:.3f} |"
         in rows["dx3-diffusion"]
     )
+    # the voidage of the bottom particle's host cell (it holds that particle alone, 3 d_p
+    # wide): 1 - (pi/6) / 27 unsmoothed, and the written alpha.air
+    assert f"| {bottom:.3f} | {1 - np.pi / 6 / 27:.3f} / 0.600 |" in rows["dx3-diffusion"]
     # and the walls the rest: 1 - 0.97 + 0.1 m/s2 / ((1 - rho_f/rho_p) g) = 4.0 %
     assert (
         "(the drag carries 97.0 % of W', the bed's mean acceleration +1.0 %, the walls'"
