@@ -240,6 +240,30 @@ def test_power_balance_with_a_linear_smoother(tmp_path: Path, nprocs: int) -> No
     np.testing.assert_allclose(power[:, 1], power[:, 0], rtol=1e-10, atol=0)
 
 
+def test_drag_voidage_fluid_or_smoothed(tmp_path: Path) -> None:
+    """The drag reads the fluid's alpha.air (interpolation fields (U.air)) or S(alpha.air)
+    (fields (U.air alpha.air)): the plain velocity's power balance holds with either (it is
+    the velocity's identity, whatever the drag coefficients), and the drag differs."""
+    runs = {
+        v: _make(
+            tmp_path / v,
+            "implicitEuler",
+            interpolation="plain",
+            options=[*LINEAR, "--dragVoidage", v],
+        )
+        for v in ("fluid", "smoothed")
+    }
+    logs = {v: _log(run) for v, run in runs.items()}
+    text = {v: (run / "log.diffusionDPMFoam").read_text() for v, run in runs.items()}
+    assert "interpolation: fields 1(U.air) " in text["fluid"]
+    assert "interpolation: fields 2(U.air alpha.air) " in text["smoothed"]
+    for v in runs:
+        assert logs[v]["power"][:, 2].max() <= 1e-10, v
+    drag = {v: logs[v]["Su"][1:, 2] for v in runs}
+    assert np.abs(drag["fluid"]).max() > 0
+    assert not np.array_equal(drag["fluid"], drag["smoothed"])
+
+
 def test_power_balance_two_ranks_agree_with_serial(tmp_path: Path) -> None:
     def tight(run: Path) -> None:
         # Step 1 injects into still air (no work); step 2 sees step 1's fluid, which
