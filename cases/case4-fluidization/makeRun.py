@@ -93,10 +93,10 @@ def _args() -> argparse.Namespace:
     ap.add_argument(
         "--dragVoidage",
         choices=("smoothed", "fluid"),
-        default="smoothed",
-        help="the voidage the cloud's drag reads: smoothed, S(alpha.air) (the interpolation's "
-        "fields (U.air alpha.air)), or fluid, the fluid's own alpha.air, already the "
-        "aggregated 1 - S(theta) (fields (U.air))",
+        default="fluid",
+        help="the voidage the cloud's drag reads: fluid, the fluid's own alpha.air, already "
+        "the aggregated 1 - S(theta) (the interpolation's fields (U.air)), or smoothed, "
+        "S(alpha.air) (fields (U.air alpha.air): smoothed twice)",
     )
     ap.add_argument(
         "--sampling",
@@ -169,10 +169,10 @@ def _make(a: argparse.Namespace) -> None:
         text = text.replace("smooth          true;", "smooth          false;", 1)
     else:
         text = text.replace("velocity        weighted;", f"velocity        {a.interpolation};", 1)
-    if a.dragVoidage == "fluid":
-        if "fields          (U.air alpha.air);" not in text:
-            raise SystemExit(f"{agg}: expected the line 'fields          (U.air alpha.air);'")
-        text = text.replace("fields          (U.air alpha.air);", "fields          (U.air);", 1)
+    if a.dragVoidage == "smoothed":
+        if "fields          (U.air);" not in text:
+            raise SystemExit(f"{agg}: expected the line 'fields          (U.air);'")
+        text = text.replace("fields          (U.air);", "fields          (U.air alpha.air);", 1)
     text = text.replace("tolerance       1e-4;", f"tolerance       {a.tolerance:g};", 1)
     agg.write_text(text)
     props = run / "constant/kinematicCloudProperties"

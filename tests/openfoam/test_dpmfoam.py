@@ -323,7 +323,7 @@ def test_interpolation_smooth_false_is_aggregation_only(tmp_path: Path) -> None:
     [
         ("velocity        weighted;", "scheme cell;", "Unknown key 'scheme' in interpolation"),
         ("velocity        weighted;", "velocity mean;", "velocity must be weighted or plain"),
-        ("(U.air alpha.air)", "(U.air nosuch)", "Cannot interpolate nosuch"),
+        ("(U.air)", "(U.air nosuch)", "Cannot interpolate nosuch"),
     ],
 )
 def test_bad_interpolation_keys_are_refused(

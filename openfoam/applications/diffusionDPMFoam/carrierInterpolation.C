@@ -61,7 +61,7 @@ Foam::carrierInterpolation::carrierInterpolation
     alpha_(alpha),
     active_(false),
     weighted_(true),
-    fields_({U.name(), alpha.name()})
+    fields_({U.name()})
 {
     const dictionary* ptr = dict.findDict("interpolation");
     if (!ptr)

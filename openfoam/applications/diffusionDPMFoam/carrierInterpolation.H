@@ -22,7 +22,12 @@ Description
     The carrier velocity U is smoothed as the consistent pair
         weighted:  u~ = S(alpha U)/S(alpha)   (alpha the carrier fraction)
         plain:     u~ = S(U)
-    and every other listed field f as S(f).  With plain velocity, a linear
+    and every other listed field f as S(f).  The drag's voidage is not listed
+    by default: the fluid's alpha is already the particles' volume fraction
+    smoothed at the bandwidth (the aggregation), so the drag and the fluid
+    see it at one scale; listing alpha smooths it a second time (bandwidth
+    sqrt(2) b), which lowers the drag in dense regions (Case 4: more of the
+    bed rests on the inlet).  With plain velocity, a linear
     smoother and host-cell (\c cell) sampling the power the parcels receive
     from the coupled forces equals the power the fluid gives up (the
     adjoint identity of particleSampling), which the solver logs each step.
@@ -36,7 +41,8 @@ Usage
     \verbatim
     interpolation
     {
-        fields      (U.air alpha.air);  // default: the cloud's U and alpha
+        fields      (U.air);            // default: the cloud's U; add alpha.air
+                                        // for the drag to read S(alpha.air)
         smooth      true;               // default true; false: the raw fields
         velocity    weighted;           // weighted | plain
     }

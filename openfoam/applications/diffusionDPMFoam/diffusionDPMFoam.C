@@ -61,7 +61,7 @@ Usage
     implicitEulerCoeffs { nSteps 8; }
     interpolation                    // optional: smooth what the cloud samples
     {
-        fields      (U.air alpha.air);
+        fields      (U.air);         // + alpha.air: the drag reads S(alpha)
         smooth      true;
         velocity    weighted;        // weighted | plain
     }
