@@ -195,14 +195,33 @@ def buoyant_weight(n_particles: int, width: float, thick: float, d: float = DP) 
     return n_particles * np.pi / 6 * d**3 * (RHO_P - RHO_F) * G / (width * thick)
 
 
+def _series(folder: Path, name: str) -> npt.NDArray[np.float64]:
+    """A function object's rows over every start-time folder of ``folder`` (a run continued
+    from a written time writes ``<folder>/<that time>/``): each folder's rows up to the next
+    folder's start, so a continuation replaces what the run wrote after its restart time."""
+    starts = sorted(
+        (d for d in folder.glob("*") if d.is_dir() and re.fullmatch(NUM, d.name)),
+        key=lambda d: float(d.name),
+    )
+    if not starts:
+        raise ReadError(folder / "0" / name, "cannot read it (no start-time folder)")
+    parts = [_table(d / name) for d in starts]
+    for i in range(len(parts) - 1):
+        parts[i] = parts[i][parts[i][:, 0] <= float(starts[i + 1].name) + 1e-12]
+    if len({p.shape[1] for p in parts}) != 1:
+        raise ReadError(starts[-1] / name, "other columns than the earlier start times'")
+    return np.concatenate(parts)
+
+
 def pressure_drop(run: PathLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """The time samples and the bed pressure drop (Pa) of one run."""
+    """The time samples and the bed pressure drop (Pa) of one run (a continued run's
+    start-time folders joined)."""
     run = Path(run)
-    pb = _table(run / "postProcessing" / "pBottom" / "0" / "surfaceFieldValue.dat")
-    probes = run / "postProcessing" / "probes" / "0" / "p"
-    pr = _table(probes)
+    pb = _series(run / "postProcessing" / "pBottom", "surfaceFieldValue.dat")
+    probes = run / "postProcessing" / "probes"
+    pr = _series(probes, "p")
     if pr.shape[1] < 3:
-        raise ReadError(probes, "needs two probes (below and above the bed)")
+        raise ReadError(probes / "0" / "p", "needs two probes (below and above the bed)")
     control = run / "system" / "controlDict"
     top = re.search(rf"\(0 0 ({NUM})\)\s*\)", _read(control))
     if top is None:
@@ -212,7 +231,8 @@ def pressure_drop(run: PathLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[n
 
 
 def _drag(log: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """The step times and the upward force of the fluid on the particles (N) in a solver log."""
+    """The step times and the upward force of the fluid on the particles (N) in a solver log
+    (a continued run's log goes on after its restart time: the later steps replace those)."""
     rows = re.findall(
         rf"^Time = ({NUM})$|^aggregation Su: particleSum \({NUM} {NUM} ({NUM})\)", log, re.MULTILINE
     )
@@ -221,9 +241,25 @@ def _drag(log: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         if time:
             now = float(time)
         else:
+            while t and t[-1] >= now:  # a continuation from an earlier written time
+                t.pop()
+                f.pop()
             t.append(now)
             f.append(-float(fz))
     return np.array(t), np.array(f)
+
+
+def _run_time(log: str) -> tuple[float, float]:
+    """The solver's CPU and wall time (rank 0's ExecutionTime, ClockTime), summed over the
+    runs a continued log holds (each restarts its clocks)."""
+    clock = np.array(
+        re.findall(rf"ExecutionTime = ({NUM}) s\s+ClockTime = ({NUM}) s", log), dtype=float
+    ).reshape(-1, 2)
+    if not len(clock):
+        return float("nan"), float("nan")
+    last = np.append(clock[1:, 0] < clock[:-1, 0], True)  # the last line of each run
+    cpu, wall = clock[last].sum(axis=0)
+    return float(cpu), float(wall)
 
 
 def _wall_contact(run: Path) -> dict[str, float] | None:
@@ -400,7 +436,7 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
     interp = np.array(re.findall(rf"interpolation time: ({NUM}) s of step", log), dtype=float)
     power = np.array(re.findall(rf"power balance: .* relDifference ({NUM})", log), dtype=float)
     co = np.array(re.findall(rf"Courant Number mean: {NUM} max: ({NUM})", log), dtype=float)
-    clock = re.findall(rf"ExecutionTime = ({NUM}) s\s+ClockTime = ({NUM}) s", log)
+    cpu, wall = _run_time(log)
     t, dp = pressure_drop(run)
     stats = signal_statistics(t, dp, t_start, t_end)
     t_drag, drag = _drag(log)
@@ -467,9 +503,8 @@ def analyse(run: PathLike, t_start: float = 0.5, t_end: float | None = None) -> 
         "interp": float(interp.sum() / cost[:, 1].sum()),
         "power": float(np.median(power)) if len(power) else float("nan"),
         "s_per_step": float(cost[:, 1].mean()),
-        # the solver's CPU and wall time at its last step (rank 0's)
-        "cpu": float(clock[-1][0]) if clock else float("nan"),
-        "wall": float(clock[-1][1]) if clock else float("nan"),
+        "cpu": cpu,
+        "wall": wall,
         "co_max": float(co.max()) if len(co) else float("nan"),
         "alpha": (float(last[-1].name), read_field(run, last[-1].name, "alpha.air"))
         if last
