@@ -6,7 +6,8 @@ the same values up to the restart, and after it the uninterrupted run's values t
 written precision at most steps and the same mean. Not bit for bit: the restart reads the
 fields as written (10 digits), and the first two steps after it differ by up to 15 % of dp
 (DPMFoam re-derives its carrier flux at start-up), as a few later ones do where the bed
-amplifies the last digits (measured: the median difference 2e-6 of the largest dp)."""
+amplifies the last digits (measured: the median difference 1e-7 of the largest dp, the
+means 2e-5 apart)."""
 
 from __future__ import annotations
 
