@@ -31,10 +31,16 @@ For each run folder (made by ``cases/case4-fluidization/makeRun.py``):
   from the boundary value of the field ``pairCollisionCoeffs U`` names: zero with the case's
   ``U.walls``; with U.air, at an inlet, the inflow (``interstitialInletVelocity``: its
   inletVelocity over alpha.air of the host cell), so the dashpot pushes the particles
-  resting on the inlet upwards (nan with another wall model);
+  resting on the inlet upwards (nan with another wall model); and the voidage of the host
+  cells of the particles on the bottom, unsmoothed (PCM, from the cloud) and the fluid's
+  (alpha.air, which the drag reads by default), the measure of how much the smoothing
+  loosens the packed particles the inlet carries;
 - from the solver log: the largest smoothed solid fraction, the cells clipped at DPMFoam's
   ``alphac`` floor, the largest Courant number, the aggregation's and the carrier
   interpolation's shares of the step, the median relative power imbalance of the drag;
+- a run continued from a written time (the case's ``Allrun --continue``: the function
+  objects write into ``postProcessing/<name>/<restart time>/``, the log goes on) is read
+  as one run, its CPU and wall time summed over the log's runs;
 - ``DIVERGED`` (written by the case's Allrun when the Courant number passes its limit): the
   run is reported as diverged, without statistics.
 
