@@ -70,4 +70,10 @@ def test_continue_refuses_what_it_cannot_continue(tmp_path: Path) -> None:
     before = sorted(p.name for p in (runs / RUN).iterdir())
     r = _allrun("--end", "0.01", "--dir", str(runs), "--continue", RUN)
     assert r.returncode != 0 and "already at t = 0.01 s, not before --end 0.01" in r.stderr
+    # on several ranks: reconstructPar does not carry the collision records a restart reads
+    r = _allrun("--end", "0.02", "--dir", str(runs), "--continue", "-np", "2", RUN)
+    assert r.returncode != 0 and "--continue runs on one rank" in r.stderr
+    (runs / RUN / "0.01/lagrangian/kinematicCloud/collisionRecordsPairAccessed").unlink()
+    r = _allrun("--end", "0.02", "--dir", str(runs), "--continue", RUN)
+    assert r.returncode != 0 and "t = 0.01 s has no collision records" in r.stderr
     assert sorted(p.name for p in (runs / RUN).iterdir()) == before
