@@ -36,6 +36,8 @@ ITEMS = {
     "test_properties": "Item 12: property-based test",
     "test_malformed_input": "Bad input",
     "test_faults": "Faults: read-only case, full disk, idempotence, inputs, the Python runner",
+    "test_transaction": "All or nothing: every failure point of a run swept (failed and "
+    "killed, serial and 2 ranks), a full disk page by page, read-only folders",
 }
 
 

@@ -42,6 +42,7 @@ from ._foamio import (
 from ._runner import (
     cell_centres,
     cell_volumes,
+    check_published,
     output_fields,
     read_field,
     read_summary,
@@ -99,6 +100,7 @@ __all__ = [
     "check_mesh",
     "check_mesh_quality",
     "check_positivity",
+    "check_published",
     "check_serial_parallel",
     "cloud_path",
     "clustered_cloud",

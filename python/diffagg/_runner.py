@@ -30,6 +30,7 @@ from ._foamio import read_vol_field
 __all__ = [
     "cell_centres",
     "cell_volumes",
+    "check_published",
     "command_line",
     "output_fields",
     "read_field",
@@ -180,14 +181,40 @@ def _times(folder: Path) -> list[str]:
     return sorted(names, key=_time_key)
 
 
+def check_published(case: PathLike) -> None:
+    """Refuse a case whose outputs an interrupted run left half-published.
+
+    ``diffusionAggregate`` (and the ``coarseGraining`` function object) publish every output of
+    a written time as one set, through ``postProcessing/<program>/.transaction-<time>/``. A run
+    killed after its commit point leaves ``COMMIT`` (or, killed while undoing a failed publish,
+    ``ROLLBACK``) there: until the next run (or ``diffusionAggregate -recover``) finishes it,
+    the case holds a mix of old and new files.
+
+    Raises
+    ------
+    ReadError
+        Naming the unfinished transaction and how to finish it.
+    """
+    for marker in ("COMMIT", "ROLLBACK"):
+        for path in sorted(Path(case).glob(f"postProcessing/*/.transaction-*/{marker}")):
+            raise ReadError(
+                path.parent,
+                "an interrupted run left its outputs half-published; run "
+                "'diffusionAggregate -recover' (or any diffusionAggregate run) on the case "
+                "to finish them",
+            )
+
+
 def read_summary(case: PathLike, time: str | None = None) -> dict[str, Any]:
     """Load ``postProcessing/diffusionAggregate/<time>/summary.json`` (latest time by default).
 
     Raises
     ------
     ReadError
-        If there is no summary or it is not valid JSON.
+        If there is no summary, it is not valid JSON, or an interrupted run left the case's
+        outputs half-published (:func:`check_published`).
     """
+    check_published(case)
     base = Path(case) / "postProcessing" / UTILITY
     if time is None:
         times = _times(base)
@@ -264,7 +291,11 @@ def run_aggregate(
 
 
 def read_field(case: PathLike, time: str, name: str) -> np.ndarray:
-    """Cell values of the volume field ``<case>/<time>/<name>``: ``(n,)`` or ``(n, 3)``."""
+    """Cell values of the volume field ``<case>/<time>/<name>``: ``(n,)`` or ``(n, 3)``.
+
+    Refuses a case whose outputs an interrupted run left half-published (:func:`check_published`).
+    """
+    check_published(case)
     return read_vol_field(Path(case) / str(time) / name)
 
 

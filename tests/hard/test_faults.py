@@ -92,7 +92,7 @@ def test_read_only_case(tmp_path: Path, record) -> None:
     record("read-only case", expectation="non-zero exit naming the read-only path; previous "
            "results byte-identical", exitCode=r.returncode)  # fmt: skip
     assert r.returncode != 0
-    assert "read-only" in text and "case/0" in text
+    assert "Read-only file system" in text and "case/postProcessing" in text
     assert _digest(src / "case") == before
     _no_leftovers(src / "case")
 

@@ -16,10 +16,11 @@ Group
 
 Description
     Diffusion-based aggregation of a particle cloud onto the mesh
-    (Sun & Xiao 2015): PCM seeding, then implicit diffusion to the pseudo-time
-    tau with D*tau = b^2/4.  Writes alpha.<cloud>, U.<cloud>, F.<cloud> in
+    (Sun & Xiao 2015): seeding (firstMoment by default), then diffusion to
+    the pseudo-time tau with D*tau = b^2/4 (auto: chebyshev by default).  Writes alpha.<cloud>, U.<cloud>, F.<cloud> in
     each selected time that holds the cloud <time>/lagrangian/<cloud>/{x,d,U,f},
-    and a JSON summary in postProcessing/diffusionAggregate/<time>/.
+    and a JSON summary in postProcessing/diffusionAggregate/<time>/, all of
+    a time's outputs published as one set (outputTransaction).
     Optionally samples cell fields, diffused to the same bandwidth, at the
     particles: <time>/lagrangian/<cloud>/<field>@p.
 
@@ -43,6 +44,11 @@ Usage
       - \par -time \<ranges\>, -latestTime, -noZero
         Select times (default: every time that holds the cloud)
 
+      - \par -recover
+        Only finish what an interrupted run left: publish its outputs if
+        it had committed them, else restore or remove them (every run
+        does this first)
+
 \*---------------------------------------------------------------------------*/
 
 #include "fvCFD.H"
@@ -51,9 +57,13 @@ Usage
 #include "coarseGraining.H"
 #include "particleSampling.H"
 #include "runSummary.H"
+#include "outputTransaction.H"
 #include "clockTime.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+// The postProcessing folder of the summaries and of the output transaction
+static const Foam::word outputOwner("diffusionAggregate");
 
 int main(int argc, char *argv[])
 {
@@ -71,8 +81,23 @@ int main(int argc, char *argv[])
         "Alternative diffusionAggregateDict (default: system/)"
     );
 
+    argList::addBoolOption
+    (
+        "recover",
+        "Finish what an interrupted run left (publish or restore its"
+        " outputs), then exit"
+    );
+
     #include "setRootCase.H"
     #include "createTime.H"
+
+    // A run killed while publishing its outputs: finish it first
+    outputTransaction::recover(runTime, outputOwner);
+    if (args.found("recover"))
+    {
+        Info<< "End\n" << endl;
+        return 0;
+    }
 
     // Times of the undecomposed case, which holds an x cloud (a processor
     // directory need not have them yet), and of the processor directories,
@@ -128,12 +153,13 @@ int main(int argc, char *argv[])
 
         clockTime clock;
         runSummary summary;
-        summary.add("time", runTime.timeName());
-        summary.add("cloud", aggregator.cloudName());
-        summary.add("nProcs", Pstream::nProcs());
-        summary.add("nCells", returnReduce(mesh.nCells(), sumOp<label>()));
-        summary.add("seeding", aggregator.seeding().type());
-        summary.add("smoothing", aggregator.smoothing().type());
+        summary.addHeader
+        (
+            mesh,
+            aggregator.cloudName(),
+            aggregator.seeding().type(),
+            aggregator.smoothing().type()
+        );
 
         particleCloud cloud
         (
@@ -191,8 +217,11 @@ int main(int argc, char *argv[])
         }
         clock.timeIncrement();  // seed, smooth and sample timed inside
 
-        aggregator.write();
-        sampling.write(cloud);
+        // Every output of this time published as one set: the fields (on
+        // every rank), the values sampled at the particles, the summary
+        outputTransaction output(runTime, outputOwner);
+        aggregator.write(output);
+        sampling.write(cloud, output);
         summary.subDict("timing").add("write", clock.timeIncrement());
         summary.subDict("timing").add("total", clock.elapsedTime());
         summary.add("peakMemoryMB", runSummary::peakMemoryPerRank());
@@ -209,14 +238,14 @@ int main(int argc, char *argv[])
 
         const fileName summaryFile
         (
-            runTime.globalPath()/"postProcessing"/"diffusionAggregate"
+            runTime.globalPath()/"postProcessing"/outputOwner
            /runTime.timeName()/"summary.json"
         );
-        if (!summary.writeJSON(summaryFile))
+        if (Pstream::master())
         {
-            FatalErrorInFunction
-                << "Could not write " << summaryFile << exit(FatalError);
+            output.stage(summaryFile, summary.json());
         }
+        output.commit();
         Info<< "    summary: " << summaryFile << nl << endl;
 
         ++nProcessed;
@@ -232,6 +261,7 @@ int main(int argc, char *argv[])
             << " for the selected times " << timeDirs << exit(FatalError);
     }
 
+    outputTransaction::reportSteps();
     runTime.printExecutionTime(Info);
 
     Info<< "End\n" << endl;

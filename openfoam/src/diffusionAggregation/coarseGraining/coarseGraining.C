@@ -15,7 +15,7 @@ License
 #include "zeroGradientFvPatchFields.H"
 #include "surfaceInterpolate.H"
 #include "linear.H"
-#include "OSspecific.H"
+#include "outputTransaction.H"
 #include "Pstream.H"
 #include "mathematicalConstants.H"
 
@@ -121,38 +121,6 @@ static bool twoWay
             << value << exit(FatalIOError);
     }
     return value == other;
-}
-
-// Write a field under a temporary folder of its time; returns the pair
-// (temporary file, final file).  Throws (FatalIOError) on a stream error.
-template<class GeoField>
-static Pair<fileName> writeTemporary(const GeoField& fld)
-{
-    GeoField tmpFld
-    (
-        IOobject
-        (
-            fld.name(),
-            fld.time().timeName(),
-            "diffusionAggregate.tmp",
-            fld.mesh(),
-            IOobject::NO_READ,
-            IOobject::NO_WRITE,
-            false
-        ),
-        fld
-    );
-
-    if (!tmpFld.write())
-    {
-        FatalErrorInFunction
-            << "Could not write " << tmpFld.objectPath() << exit(FatalError);
-    }
-    return Pair<fileName>
-    (
-        tmpFld.objectPath(),
-        fld.mesh().time().timePath()/fld.name()
-    );
 }
 
 } // End namespace Foam
@@ -1024,48 +992,11 @@ bool Foam::coarseGraining::computes(const word& name) const
 }
 
 
-void Foam::coarseGraining::write() const
+void Foam::coarseGraining::write(outputTransaction& output) const
 {
-    const fileName tmpDir(mesh_.time().timePath()/"diffusionAggregate.tmp");
-
-    // Phase 1: every field to the temporary folder.  A failure (disk full,
-    // read-only) removes the temporaries and leaves the previous results
-    // as they were.
-    DynamicList<Pair<fileName>> moves;
-    const bool throwing = FatalIOError.throwExceptions(true);
-    const bool throwing2 = FatalError.throwExceptions(true);
-    try
-    {
-        if (alphaPtr_.valid()) moves.append(writeTemporary(alphaPtr_()));
-        if (UPtr_.valid()) moves.append(writeTemporary(UPtr_()));
-        if (FPtr_.valid()) moves.append(writeTemporary(FPtr_()));
-    }
-    catch (const Foam::error& err)
-    {
-        FatalIOError.throwExceptions(throwing);
-        FatalError.throwExceptions(throwing2);
-        rmDir(tmpDir);
-        FatalErrorInFunction
-            << "Could not write the fields of time " << mesh_.time().timeName()
-            << " (disk full or read-only?); earlier results are untouched:"
-            << nl << "    " << err.message().c_str() << exit(FatalError);
-    }
-    FatalIOError.throwExceptions(throwing);
-    FatalError.throwExceptions(throwing2);
-
-    // Phase 2: rename them all into place
-    for (const Pair<fileName>& m : moves)
-    {
-        if (!mv(m.first(), m.second()))
-        {
-            rmDir(tmpDir);
-            FatalErrorInFunction
-                << "Could not rename " << m.first() << " to " << m.second()
-                << exit(FatalError);
-        }
-    }
-
-    rmDir(tmpDir);
+    if (alphaPtr_.valid()) output.stage(alphaPtr_());
+    if (UPtr_.valid()) output.stage(UPtr_());
+    if (FPtr_.valid()) output.stage(FPtr_());
 }
 
 

@@ -78,6 +78,7 @@ namespace Foam
 {
 
 class particleCloud;
+class outputTransaction;
 
 /*---------------------------------------------------------------------------*\
                        Class coarseGraining Declaration
@@ -374,9 +375,9 @@ public:
 
         // Output
 
-            //- Write the computed fields to the current time: each to a
-            //  temporary folder first, then renamed into place
-            void write() const;
+            //- Stage the computed fields of the current time in the
+            //  transaction that publishes every output of the time
+            void write(outputTransaction& output) const;
 };
 
 

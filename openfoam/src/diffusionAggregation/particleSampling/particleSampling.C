@@ -14,8 +14,8 @@ License
 #include "interpolation.H"
 #include "zeroGradientFvPatchFields.H"
 #include "IOField.H"
-#include "OFstream.H"
-#include "OSspecific.H"
+#include "OStringStream.H"
+#include "outputTransaction.H"
 #include "Pstream.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
@@ -121,7 +121,8 @@ void Foam::particleSampling::writeField
 (
     const particleCloud& cloud,
     const word& fieldName,
-    const Field<Type>& values
+    const Field<Type>& values,
+    outputTransaction& output
 ) const
 {
     if (!Pstream::master())
@@ -130,42 +131,22 @@ void Foam::particleSampling::writeField
     }
 
     const word name(fieldName + "@p");
-    const fileName file(cloud.dir()/name);
-    const fileName tmpFile(cloud.dir()/("." + name + ".tmp"));
-
-    bool ok = false;
-    {
-        OFstream os(tmpFile, cloud.format());
-        IOobject io
-        (
-            name,
-            mesh_.time().timeName(),
-            "lagrangian"/cloud.name(),
-            mesh_,
-            IOobject::NO_READ,
-            IOobject::NO_WRITE,
-            false
-        );
-        io.note() = "sampled at the particles by diffusionAggregate";
-        if (os.good() && io.writeHeader(os, IOField<Type>::typeName))
-        {
-            os  << values;
-            IOobject::writeEndDivider(os);
-            ok = os.good();
-        }
-    }
-
-    if (ok)
-    {
-        ok = mv(tmpFile, file);
-    }
-    if (!ok)
-    {
-        rm(tmpFile);
-        FatalErrorInFunction
-            << "Could not write " << file
-            << " (disk full or read-only?)" << exit(FatalError);
-    }
+    OStringStream os(cloud.format());
+    IOobject io
+    (
+        name,
+        mesh_.time().timeName(),
+        "lagrangian"/cloud.name(),
+        mesh_,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE,
+        false
+    );
+    io.note() = "sampled at the particles by diffusionAggregate";
+    io.writeHeader(os, IOField<Type>::typeName);
+    os  << values;
+    IOobject::writeEndDivider(os);
+    output.stage(cloud.dir()/name, os.str());
 }
 
 
@@ -394,17 +375,21 @@ void Foam::particleSampling::sample
 }
 
 
-void Foam::particleSampling::write(const particleCloud& cloud) const
+void Foam::particleSampling::write
+(
+    const particleCloud& cloud,
+    outputTransaction& output
+) const
 {
     for (const word& name : fields_)
     {
         if (scalarValues_.found(name))
         {
-            writeField(cloud, name, *scalarValues_[name]);
+            writeField(cloud, name, *scalarValues_[name], output);
         }
         else if (vectorValues_.found(name))
         {
-            writeField(cloud, name, *vectorValues_[name]);
+            writeField(cloud, name, *vectorValues_[name], output);
         }
     }
 }

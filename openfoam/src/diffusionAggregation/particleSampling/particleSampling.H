@@ -52,6 +52,7 @@ SourceFiles
 #include "particleCloud.H"
 #include "runSummary.H"
 #include "HashPtrTable.H"
+#include "outputTransaction.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -105,13 +106,14 @@ class particleSampling
             const Field<Type>& owned
         ) const;
 
-        //- Write one per-particle field (master; atomic)
+        //- Stage one per-particle field (master) in the transaction
         template<class Type>
         void writeField
         (
             const particleCloud& cloud,
             const word& fieldName,
-            const Field<Type>& values
+            const Field<Type>& values,
+            outputTransaction& output
         ) const;
 
 
@@ -155,8 +157,8 @@ public:
             runSummary& summary
         );
 
-        //- Write the sampled values next to the cloud
-        void write(const particleCloud& cloud) const;
+        //- Stage the sampled values, published next to the cloud
+        void write(const particleCloud& cloud, outputTransaction& output) const;
 };
 
 

@@ -13,7 +13,9 @@ License
 #include "runSummary.H"
 #include <fstream>
 #include <cstdlib>
-#include "OFstream.H"
+#include "OStringStream.H"
+#include "fvMesh.H"
+#include "outputTransaction.H"
 #include "OSspecific.H"
 #include "Pstream.H"
 #include "primitiveEntry.H"
@@ -152,27 +154,40 @@ void Foam::runSummary::writeJSON
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
 
+std::string Foam::runSummary::json() const
+{
+    OStringStream os;
+    os.precision(17);
+    writeJSON(os, *this, 0);
+    os << nl;
+    return os.str();
+}
+
+
 bool Foam::runSummary::writeJSON(const fileName& file) const
 {
     if (!Pstream::master())
     {
         return true;
     }
+    return outputTransaction::writeFile(file, json());
+}
 
-    mkDir(file.path());
-    const fileName tmpFile(file + ".tmp");
-    {
-        OFstream os(tmpFile);
-        os.precision(17);
-        writeJSON(os, *this, 0);
-        os << nl;
-        if (!os.good())
-        {
-            rm(tmpFile);
-            return false;
-        }
-    }
-    return mv(tmpFile, file);
+
+void Foam::runSummary::addHeader
+(
+    const fvMesh& mesh,
+    const word& cloudName,
+    const word& seeding,
+    const word& smoothing
+)
+{
+    add("time", mesh.time().timeName());
+    add("cloud", cloudName);
+    add("nProcs", Pstream::nProcs());
+    add("nCells", returnReduce(mesh.nCells(), sumOp<label>()));
+    add("seeding", seeding);
+    add("smoothing", smoothing);
 }
 
 

@@ -33,6 +33,8 @@ SourceFiles
 namespace Foam
 {
 
+class fvMesh;
+
 /*---------------------------------------------------------------------------*\
                          Class runSummary Declaration
 \*---------------------------------------------------------------------------*/
@@ -57,8 +59,22 @@ public:
 
     // Member Functions
 
-        //- Write as JSON to file (master only; atomic)
+        //- The summary as JSON text
+        std::string json() const;
+
+        //- Write as JSON to file (master only): written whole to a
+        //  temporary file, checked, then renamed into place
         bool writeJSON(const fileName& file) const;
+
+        //- The entries every run's summary starts with: time, cloud,
+        //  nProcs, nCells, seeding, smoothing
+        void addHeader
+        (
+            const fvMesh& mesh,
+            const word& cloudName,
+            const word& seeding,
+            const word& smoothing
+        );
 
         //- Peak resident memory of each rank so far [MB] (VmHWM of
         //  /proc/self/status; 0 where it cannot be read), on every rank

@@ -17,6 +17,7 @@ License
 #include "Cloud.H"
 #include "KinematicCloud.H"
 #include "runSummary.H"
+#include "outputTransaction.H"
 #include "addToRunTimeSelectionTable.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
@@ -97,6 +98,8 @@ Foam::functionObjects::cloudCoarseGraining::cloudCoarseGraining
     fvMeshFunctionObject(name, runTime, dict),
     autoF_(true)
 {
+    // A solver killed while publishing this object's outputs: finish it
+    outputTransaction::recover(runTime, name);
     read(dict);
 }
 
@@ -183,12 +186,13 @@ bool Foam::functionObjects::cloudCoarseGraining::write()
 
     clockTime clock;
     runSummary summary;
-    summary.add("time", time_.timeName());
-    summary.add("cloud", cloudName);
-    summary.add("nProcs", Pstream::nProcs());
-    summary.add("nCells", returnReduce(mesh_.nCells(), sumOp<label>()));
-    summary.add("seeding", aggregator_->seeding().type());
-    summary.add("smoothing", aggregator_->smoothing().type());
+    summary.addHeader
+    (
+        mesh_,
+        cloudName,
+        aggregator_->seeding().type(),
+        aggregator_->smoothing().type()
+    );
     dictionary particles;
     particles.add("total", returnReduce(cells.size(), sumOp<label>()));
     particles.add("search", word("cloud"));
@@ -208,20 +212,22 @@ bool Foam::functionObjects::cloudCoarseGraining::write()
         aggregator_->seedCellForce(UTrans->field()/time_.deltaTValue());
     }
     aggregator_->finish(cells, d, summary);
-    aggregator_->write();
     summary.subDictOrAdd("timing").add("total", clock.elapsedTime());
     summary.add("peakMemoryMB", runSummary::peakMemoryPerRank());
 
-    const fileName summaryFile
-    (
-        time_.globalPath()/"postProcessing"/name()/time_.timeName()
-       /"summary.json"
-    );
-    if (!summary.writeJSON(summaryFile))
+    // The fields and the summary published as one set
+    outputTransaction output(time_, name());
+    aggregator_->write(output);
+    if (Pstream::master())
     {
-        FatalErrorInFunction
-            << "Could not write " << summaryFile << exit(FatalError);
+        output.stage
+        (
+            time_.globalPath()/"postProcessing"/name()/time_.timeName()
+           /"summary.json",
+            summary.json()
+        );
     }
+    output.commit();
 
     Info<< type() << " " << name() << ": " << aggregator_->alphaName()
         << " of " << returnReduce(cells.size(), sumOp<label>())
