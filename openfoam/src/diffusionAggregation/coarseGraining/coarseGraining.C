@@ -248,6 +248,7 @@ Foam::coarseGraining::coarseGraining
     perCell_(dict.getOrDefault<bool>("perCellBandwidth", false)),
     alphaMin_(dict.getOrDefault<scalar>("alphaMin", 1e-12)),
     packingLimit_(dict.getOrDefault<scalar>("packingLimit", 0.64)),
+    haveStencil_(false),
     seededU_(false),
     seededF_(false),
     volumeSum_(0),
@@ -462,7 +463,21 @@ void Foam::coarseGraining::seedVolume
 
     const particleAmount Vp(particleAmount::volume(d, nParticle));
     volumeSum_ = accurateSum(Vp);
-    alphaSeed_ = seeding_->seed(cells, positions, Vp);
+
+    // The weights once, for the volume and every quantity seeded after it
+    haveStencil_ = seeding_->makeStencil(cells, positions, stencil_);
+    if (haveStencil_)
+    {
+        scalarField cell;
+        scalarField face;
+        seeding_->accumulators(cell, face);
+        seeding_->deposit(stencil_, 0, Vp, cell, face);
+        alphaSeed_ = seeding_->density(cell, face);
+    }
+    else
+    {
+        alphaSeed_ = seeding_->seed(cells, positions, Vp);
+    }
 
     seedTime_ = clock.elapsedTime();
 }
@@ -480,6 +495,14 @@ void Foam::coarseGraining::seedComponents
     scalar& scale
 ) const
 {
+    if (haveStencil_ && stencil_.size() != cells.size())
+    {
+        FatalErrorInFunction
+            << "Seeding " << cells.size() << " particles, but seedVolume was"
+            << " given " << stencil_.size() << ": call seedVolume first, with"
+            << " the same particles" << exit(FatalError);
+    }
+
     // One deposit per component, added to chunk by chunk
     PtrList<scalarField> cell(vector::nComponents);
     PtrList<scalarField> face(vector::nComponents);
@@ -506,7 +529,14 @@ void Foam::coarseGraining::seedComponents
                 {
                     sums[c].add(q[i]);
                 }
-                seeding_->deposit(ci, xi, q, cell[c], face[c]);
+                if (haveStencil_)
+                {
+                    seeding_->deposit(stencil_, start, q, cell[c], face[c]);
+                }
+                else
+                {
+                    seeding_->deposit(ci, xi, q, cell[c], face[c]);
+                }
             }
             for (label i = 0; i < m; ++i)
             {
@@ -900,6 +930,8 @@ void Foam::coarseGraining::finish
     alphaSeed_.clear();
     momentumSeed_.clear();
     forceSeed_.clear();
+    stencil_.clear();
+    haveStencil_ = false;
 }
 
 

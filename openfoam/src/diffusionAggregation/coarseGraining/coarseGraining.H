@@ -143,6 +143,12 @@ class coarseGraining
         //  together)
         mutable PtrList<volScalarField> work_;
 
+        //- The aggregation in progress: the particles' deposit weights
+        //  (computed by seedVolume, reused by seedMomentum and seedForce;
+        //  empty if the seeding model has none)
+        seedingModel::stencil stencil_;
+        bool haveStencil_;
+
         //- The aggregation in progress: the seeded densities (before
         //  smoothing), which of U and F were seeded, and the sums of what
         //  was seeded (the smoothed fields' conservation references)

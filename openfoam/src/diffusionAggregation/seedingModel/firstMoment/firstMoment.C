@@ -97,6 +97,33 @@ static vector pseudoSolve(const symmTensor& S, const vector& d)
     return g;
 }
 
+//- M g = d: by Cholesky where M is clearly positive definite (its pivots
+//  above 1e-6 of its largest diagonal entry), else by pseudoSolve
+static inline vector solveMoment(const symmTensor& M, const vector& d)
+{
+    const scalar tol = 1e-6*max(max(M.xx(), M.yy()), M.zz());
+    const scalar l11 = M.xx();
+    if (!(l11 > tol)) return pseudoSolve(M, d);
+    const scalar r1 = 1/sqrt(l11);
+    const scalar l21 = M.xy()*r1;
+    const scalar l31 = M.xz()*r1;
+    const scalar p2 = M.yy() - l21*l21;
+    if (!(p2 > tol)) return pseudoSolve(M, d);
+    const scalar r2 = 1/sqrt(p2);
+    const scalar l32 = (M.yz() - l31*l21)*r2;
+    const scalar p3 = M.zz() - l31*l31 - l32*l32;
+    if (!(p3 > tol)) return pseudoSolve(M, d);
+    const scalar r3 = 1/sqrt(p3);
+    // L y = d, then L^T g = y
+    const scalar y1 = d.x()*r1;
+    const scalar y2 = (d.y() - l21*y1)*r2;
+    const scalar y3 = (d.z() - l31*y1 - l32*y2)*r3;
+    const scalar g3 = y3*r3;
+    const scalar g2 = (y2 - l32*g3)*r2;
+    const scalar g1 = (y1 - l21*g2 - l31*g3)*r1;
+    return vector(g1, g2, g3);
+}
+
 } // End namespace Foam
 
 
@@ -124,76 +151,86 @@ Foam::seedingModels::firstMoment::firstMoment
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
-void Foam::seedingModels::firstMoment::weights
+void Foam::seedingModels::firstMoment::neighbours
 (
     const label celli,
-    const vector& d,
-    DynamicList<label>& faces,
-    DynamicList<scalar>& w
+    DynamicList<label>& targets,
+    DynamicList<vector>& e
 ) const
 {
-    faces.clear();
-    w.clear();
+    targets.clear();
+    e.clear();
 
     const labelUList& own = mesh_.faceOwner();
     const labelUList& nei = mesh_.faceNeighbour();
     const polyBoundaryMesh& pbm = mesh_.boundaryMesh();
     const vectorField& C = mesh_.cellCentres();
-    const cell& cFaces = mesh_.cells()[celli];
+    const label nInternal = mesh_.nInternalFaces();
 
     // Offsets to the face neighbours (internal and coupled faces)
-    DynamicList<vector> e(cFaces.size());
-    for (const label facei : cFaces)
+    for (const label facei : mesh_.cells()[celli])
     {
-        if (mesh_.isInternalFace(facei))
+        if (facei < nInternal)
         {
             const label nb = (own[facei] == celli ? nei[facei] : own[facei]);
-            faces.append(facei);
+            targets.append(nb);
             e.append(C[nb] - C[celli]);
         }
-        else
+        else if (pbm[pbm.whichPatch(facei)].coupled())
         {
-            const label patchi = pbm.whichPatch(facei);
-            if (pbm[patchi].coupled())
-            {
-                faces.append(facei);
-                e.append
-                (
-                    nbrCentres_[facei - mesh_.nInternalFaces()] - C[celli]
-                );
-            }
+            targets.append(-1 - (facei - nInternal));
+            e.append(nbrCentres_[facei - nInternal] - C[celli]);
         }
     }
+}
 
-    w.setSize(faces.size());
-    w = Zero;
-    if (magSqr(d) < VSMALL || faces.empty())
+
+void Foam::seedingModels::firstMoment::solveWeights
+(
+    const UList<vector>& e,
+    const vector& d,
+    scalar* w
+) const
+{
+    const label n = e.size();
+    for (label i = 0; i < n; ++i)
+    {
+        w[i] = 0;
+    }
+    if (magSqr(d) < VSMALL || !n)
     {
         return;
     }
 
-    // Active-set Newton: g such that sum_f max(0, e_f & g) e_f/|e_f|^2 = d
+    // Active-set Newton: g such that sum_f max(0, e_f & g) e_f/|e_f|^2 = d.
+    // Given its active set the system is linear: once an update leaves the
+    // active set as it was, g solves it (the next solve would return g).
+    const bool masked = n <= 64;
+    uint64_t previous = 0;
     vector g(d);
     for (label iter = 0; iter < nIter_; ++iter)
     {
         symmTensor M(Zero);
+        uint64_t active = 0;
         bool any = false;
-        forAll(e, i)
+        for (label i = 0; i < n; ++i)
         {
             if ((e[i] & g) > 0)
             {
                 M += sqr(e[i])/magSqr(e[i]);
                 any = true;
+                if (masked) active |= uint64_t(1) << i;
             }
         }
-        if (!any)
+        if (!any || (masked && iter && active == previous))
         {
             break;
         }
+        previous = active;
 
-        // Pseudo-inverse: drop directions no active neighbour represents
-        const vector gNew(pseudoSolve(M, d));
-        if (mag(gNew - g) <= 1e-12*mag(d))
+        // Drop directions no active neighbour represents
+        const vector gNew(solveMoment(M, d));
+        if (!masked && mag(gNew - g) <= 1e-12*mag(d))
         {
             g = gNew;
             break;
@@ -202,14 +239,14 @@ void Foam::seedingModels::firstMoment::weights
     }
 
     scalar sumW = 0;
-    forAll(e, i)
+    for (label i = 0; i < n; ++i)
     {
         w[i] = max(e[i] & g, scalar(0))/magSqr(e[i]);
         sumW += w[i];
     }
     if (sumW > 1)
     {
-        forAll(w, i)
+        for (label i = 0; i < n; ++i)
         {
             w[i] /= sumW;
         }
@@ -218,6 +255,94 @@ void Foam::seedingModels::firstMoment::weights
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+bool Foam::seedingModels::firstMoment::makeStencil
+(
+    const labelUList& cells,
+    const UList<point>& positions,
+    stencil& s
+) const
+{
+    const vectorField& C = mesh_.cellCentres();
+    const label nP = cells.size();
+
+    // The particles in cell order (a counting sort): each cell's
+    // neighbours found once, and the mesh read in its own order
+    labelList start(mesh_.nCells() + 1, Zero);
+    for (const label celli : cells)
+    {
+        ++start[celli + 1];
+    }
+    for (label c = 0; c < mesh_.nCells(); ++c)
+    {
+        start[c + 1] += start[c];
+    }
+    labelList order(nP);
+    {
+        labelList next(SubList<label>(start, mesh_.nCells()));
+        forAll(cells, i)
+        {
+            order[next[cells[i]]++] = i;
+        }
+    }
+
+    // Entries in cell order first: count[i] of particle i at sorted[i]
+    DynamicList<label> targets(4*nP);
+    DynamicList<scalar> weights(4*nP);
+    labelList sortedAt(nP);
+    labelList count(nP);
+    DynamicList<label> nbr(32);
+    DynamicList<vector> e(32);
+    DynamicList<scalar> w(32);
+    for (label celli = 0; celli < mesh_.nCells(); ++celli)
+    {
+        if (start[celli] == start[celli + 1]) continue;
+        neighbours(celli, nbr, e);
+        w.setSize(nbr.size());
+        for (label k = start[celli]; k < start[celli + 1]; ++k)
+        {
+            const label i = order[k];
+            vector d(positions[i] - C[celli]);
+            meshTools::constrainDirection(mesh_, mesh_.solutionD(), d);
+            solveWeights(e, d, w.data());
+
+            sortedAt[i] = targets.size();
+            scalar given = 0;
+            forAll(nbr, j)
+            {
+                if (w[j] <= 0) continue;
+                targets.append(nbr[j]);
+                weights.append(w[j]);
+                given += w[j];
+            }
+            targets.append(celli);
+            weights.append(1 - given);
+            count[i] = targets.size() - sortedAt[i];
+        }
+    }
+
+    // Then in particle order, as the quantities come
+    s.offsets.setSize(nP + 1);
+    s.offsets[0] = 0;
+    for (label i = 0; i < nP; ++i)
+    {
+        s.offsets[i + 1] = s.offsets[i] + count[i];
+    }
+    s.targets.setSize(targets.size());
+    s.weights.setSize(weights.size());
+    for (label i = 0; i < nP; ++i)
+    {
+        const label from = sortedAt[i];
+        const label to = s.offsets[i];
+        for (label k = 0; k < count[i]; ++k)
+        {
+            s.targets[to + k] = targets[from + k];
+            s.weights[to + k] = weights[from + k];
+        }
+    }
+    return true;
+}
+
 
 void Foam::seedingModels::firstMoment::deposit
 (
@@ -228,43 +353,9 @@ void Foam::seedingModels::firstMoment::deposit
     scalarField& faceAmount
 ) const
 {
-    // faceAmount: deposits onto coupled boundary faces, for the cell on the
-    // other side
-
-    const labelUList& own = mesh_.faceOwner();
-    const labelUList& nei = mesh_.faceNeighbour();
-    const vectorField& C = mesh_.cellCentres();
-
-    DynamicList<label> faces(8);
-    DynamicList<scalar> w(8);
-
-    forAll(cells, i)
-    {
-        const label celli = cells[i];
-        vector d(positions[i] - C[celli]);
-        meshTools::constrainDirection(mesh_, mesh_.solutionD(), d);
-
-        weights(celli, d, faces, w);
-
-        const scalar qi = q[i];
-        scalar kept = qi;
-        forAll(faces, k)
-        {
-            if (w[k] <= 0) continue;
-            const label facei = faces[k];
-            const scalar dq = w[k]*qi;
-            kept -= dq;
-            if (mesh_.isInternalFace(facei))
-            {
-                amount[own[facei] == celli ? nei[facei] : own[facei]] += dq;
-            }
-            else
-            {
-                faceAmount[facei - mesh_.nInternalFaces()] += dq;
-            }
-        }
-        amount[celli] += kept;
-    }
+    stencil s;
+    makeStencil(cells, positions, s);
+    seedingModel::deposit(s, 0, q, amount, faceAmount);
 }
 
 

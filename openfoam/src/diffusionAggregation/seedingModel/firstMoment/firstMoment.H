@@ -87,13 +87,22 @@ class firstMoment
 
     // Private Member Functions
 
-        //- Neighbour weights of one particle: face labels and weights
-        void weights
+        //- The face neighbours of a cell: targets (a cell, or -1 - the
+        //  coupled boundary face) and the offsets e to their centres
+        void neighbours
         (
             const label celli,
+            DynamicList<label>& targets,
+            DynamicList<vector>& e
+        ) const;
+
+        //- One particle's neighbour weights w (e.size() of them) for its
+        //  offset d from the host's centre
+        void solveWeights
+        (
+            const UList<vector>& e,
             const vector& d,
-            DynamicList<label>& faces,
-            DynamicList<scalar>& w
+            scalar* w
         ) const;
 
 
@@ -115,8 +124,17 @@ public:
 
     // Member Functions
 
+        //- Each particle's host and face-neighbour weights (the host's
+        //  last); about 4 entries of 12 bytes per particle on hex meshes
+        virtual bool makeStencil
+        (
+            const labelUList& cells,
+            const UList<point>& positions,
+            stencil& s
+        ) const;
+
         //- Host and face-neighbour deposit with the exact first moment
-        //  (amounts; across coupled faces into face)
+        //  (amounts; across coupled faces into face), by the stencil
         virtual void deposit
         (
             const labelUList& cells,

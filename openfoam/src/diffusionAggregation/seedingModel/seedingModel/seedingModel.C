@@ -62,6 +62,40 @@ void Foam::seedingModel::accumulators
 }
 
 
+void Foam::seedingModel::deposit
+(
+    const stencil& s,
+    const label start,
+    const particleAmount& q,
+    scalarField& cell,
+    scalarField& face
+) const
+{
+    const label n = q.size();
+    const label* __restrict__ off = s.offsets.cdata() + start;
+    const label* __restrict__ target = s.targets.cdata();
+    const scalar* __restrict__ w = s.weights.cdata();
+    scalar* __restrict__ c = cell.data();
+    scalar* __restrict__ f = face.data();
+    for (label i = 0; i < n; ++i)
+    {
+        const scalar qi = q[i];
+        for (label k = off[i]; k < off[i + 1]; ++k)
+        {
+            const label t = target[k];
+            if (t >= 0)
+            {
+                c[t] += w[k]*qi;
+            }
+            else
+            {
+                f[-1 - t] += w[k]*qi;
+            }
+        }
+    }
+}
+
+
 Foam::tmp<Foam::scalarField> Foam::seedingModel::seed
 (
     const labelUList& cells,

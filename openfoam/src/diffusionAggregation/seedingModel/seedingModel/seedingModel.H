@@ -29,6 +29,7 @@ SourceFiles
 #include "dictionary.H"
 #include "runTimeSelectionTables.H"
 #include "particleAmount.H"
+#include "DynamicList.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -41,6 +42,38 @@ namespace Foam
 
 class seedingModel
 {
+public:
+
+    //- Each particle's deposit weights, computed once per aggregation and
+    //  applied to every quantity seeded (volume, momentum, force): particle
+    //  i sends weights[k] of its amount to targets[k] for k in
+    //  [offsets[i], offsets[i+1]); a target >= 0 is a cell, a target < 0
+    //  the coupled boundary face -1 - target (for the cell across it)
+    struct stencil
+    {
+        labelList offsets;
+        DynamicList<label> targets;
+        DynamicList<scalar> weights;
+
+        //- Number of particles
+        label size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+
+        //- Memory held [bytes]
+        label bytes() const
+        {
+            return sizeof(label)*(offsets.size() + targets.capacity())
+              + sizeof(scalar)*weights.capacity();
+        }
+
+        void clear()
+        {
+            offsets.clear();
+            targets.clearStorage();
+            weights.clearStorage();
+        }
+    };
+
+
 protected:
 
     // Protected Data
@@ -120,6 +153,30 @@ public:
             scalarField& cell,
             scalarField& face
         ) const = 0;
+
+        //- The particles' deposit weights, once for all the quantities;
+        //  false if the model has none (deposit() is then called for each
+        //  quantity).  Default: false.
+        virtual bool makeStencil
+        (
+            const labelUList& cells,
+            const UList<point>& positions,
+            stencil& s
+        ) const
+        {
+            return false;
+        }
+
+        //- Add the deposits of the particles [start, start + q.size()) by
+        //  their stencil (accumulators as for deposit)
+        void deposit
+        (
+            const stencil& s,
+            const label start,
+            const particleAmount& q,
+            scalarField& cell,
+            scalarField& face
+        ) const;
 
         //- The density (amount per unit volume) of the finished deposits
         //  (collective); the accumulators are consumed.  Default: cell
