@@ -927,6 +927,19 @@ void Foam::coarseGraining::finish
     timing.add("seed", seedTime_);
     timing.add("smooth", clock.timeIncrement());
 
+    if (haveStencil_)
+    {
+        // What the particles' weights cost (held from seedVolume to here)
+        const label nP = returnReduce(stencil_.size(), sumOp<label>());
+        const scalar entries =
+            returnReduce(scalar(stencil_.targets.size()), sumOp<scalar>());
+        const scalar bytes = returnReduce(scalar(stencil_.bytes()), sumOp<scalar>());
+        dictionary w;
+        w.add("entriesPerParticle", nP ? entries/nP : 0.0);
+        w.add("bytesPerParticle", nP ? bytes/nP : 0.0);
+        summary.add("seedingWeights", w);
+    }
+
     alphaSeed_.clear();
     momentumSeed_.clear();
     forceSeed_.clear();
