@@ -400,10 +400,24 @@ Foam::tmp<Foam::surfaceScalarField> Foam::coarseGraining::diffusivity
     bw.add("DCap", Dcap);
     bw.add("cappedCells", returnReduce(nCapped, sumOp<label>()));
 
+    // A new diffusivity: operators cached for the old one are stale.  The
+    // same one (the next time of a series, a solver's next step): they
+    // are kept, with everything built from them (lambda_max, the lattice
+    // stencil)
+    const bool same =
+        returnReduce
+        (
+            lastD_.size() == D.size()
+         && std::equal(lastD_.begin(), lastD_.end(), D.primitiveField().begin()),
+            andOp<bool>()
+        );
+    bw.add("operatorsReused", word(same ? "true" : "false"));
     summary.add("bandwidth", bw);
-
-    // A new diffusivity: operators cached for the old one are stale
-    smoothing_->clearCache();
+    if (!same)
+    {
+        smoothing_->clearCache();
+        lastD_ = D.primitiveField();
+    }
 
     return linearInterpolate(D);
 }

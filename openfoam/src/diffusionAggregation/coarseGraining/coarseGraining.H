@@ -139,6 +139,9 @@ class coarseGraining
         //- Face diffusivity of the last aggregation
         autoPtr<surfaceScalarField> DfPtr_;
 
+        //- The cell diffusivity the smoothing's cached operators are for
+        mutable scalarField lastD_;
+
         //- Work fields with zero-flux boundaries (one per field smoothed
         //  together)
         mutable PtrList<volScalarField> work_;
