@@ -29,6 +29,7 @@ __all__ = [
     "read_boundary",
     "read_field_list",
     "read_header",
+    "read_list_length",
     "read_vol_field",
     "write_boundary",
     "write_field_list",
@@ -323,6 +324,29 @@ def read_header(path: PathLike) -> dict[str, str]:
         The header entries (``version``, ``format``, ``class``, ``object``, ...), quotes removed.
     """
     return _open(path)[1]
+
+
+def read_list_length(path: PathLike) -> int:
+    """The number of entries of a list file (an ``IOField``, a ``Cloud``'s ``coordinates``...),
+    from the count that follows its header: the list itself is not read.
+
+    Raises
+    ------
+    ReadError
+        If the file cannot be read or no count follows its header.
+    """
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            data = f.read(1 << 16)
+    except OSError as exc:
+        raise ReadError(path, f"cannot read: {exc.strerror or exc}") from None
+    scanner = _Scanner(data, path)
+    _parse_header(scanner)
+    n = scanner.integer()
+    if n is None:
+        raise scanner.error("no list length after the FoamFile header")
+    return n
 
 
 def read_field_list(path: PathLike) -> np.ndarray:

@@ -24,8 +24,9 @@ from ._case import (
     write_fv_solution,
 )
 from ._env import apply_foam_environment
-from ._exceptions import FoamError, PathLike, ReadError
-from ._foamio import read_vol_field
+from ._decompose import processor_count
+from ._exceptions import ConfigError, FoamError, PathLike, ReadError
+from ._foamio import read_list_length, read_vol_field
 
 __all__ = [
     "cell_centres",
@@ -203,6 +204,134 @@ def read_summary(case: PathLike, time: str | None = None) -> dict[str, Any]:
         raise ReadError(path, f"invalid JSON: {exc}") from None
 
 
+def _cloud_name(case: Path) -> str:
+    path = case / "system" / AGGREGATE_DICT
+    if path.is_file():
+        return str(_parsed(path).content.get("cloud", "particles"))
+    return "particles"
+
+
+def _selected(names: list[str], spec: str | None) -> list[str]:
+    """The time names a ``-time`` option selects: values and ``a:b`` ranges, comma-separated."""
+    if spec is None:
+        return names
+    chosen = []
+    for name in names:
+        t = _time_key(name)
+        for item in str(spec).split(","):
+            item = item.strip()
+            if ":" in item:
+                lo, hi = (float(v) if v.strip() else None for v in item.split(":", 1))
+                if (lo is None or t >= lo - 1e-12 * abs(lo)) and (
+                    hi is None or t <= hi + 1e-12 * abs(hi)
+                ):
+                    chosen.append(name)
+                    break
+            elif item and abs(t - _time_key(item)) <= 1e-12 * max(abs(t), 1e-300):
+                chosen.append(name)
+                break
+    return chosen
+
+
+def _native(folder: Path) -> Path | None:
+    """The position file of an OpenFOAM solver's cloud in a folder (None if it is not one)."""
+    for name in ("coordinates", "positions"):
+        if (folder / name).is_file():
+            return folder / name
+    return None
+
+
+def _processor_data(case: Path) -> list[str]:
+    """What a case's processor folders hold that the undecomposed case cannot give back.
+
+    A cloud part ``processor<r>/<t>/lagrangian/<cloud>`` counts unless it is decomposePar's
+    split of the undecomposed case's own OpenFOAM cloud ``<t>/lagrangian/<cloud>`` (parts on
+    every rank, as many parcels in all as the whole cloud); so does a time that only the
+    processor folders have.
+    """
+    procs = [case / f"processor{r}" for r in range(processor_count(case))]
+    if not procs:
+        return []
+    whole_times = {_time_key(t) for t in _times(case)}
+    held = []
+    for t in sorted({t for p in procs for t in _times(p)}, key=_time_key):
+        if _time_key(t) not in whole_times:
+            held.append(f"processor*/{t} (a time the undecomposed case does not have)")
+            continue
+        clouds = sorted(
+            {c.name for p in procs for c in (p / t / "lagrangian").glob("*") if c.is_dir()}
+        )
+        for cloud in clouds:
+            parts = [p / t / "lagrangian" / cloud for p in procs]
+            whole = _native(case / t / "lagrangian" / cloud)
+            files = [_native(part) for part in parts]
+            if whole is not None and all(files):
+                try:
+                    if sum(read_list_length(f) for f in files) == read_list_length(whole):
+                        continue
+                except ReadError:
+                    pass
+            held.append(f"processor*/{t}/lagrangian/{cloud}")
+    return held
+
+
+def _decompose(case: Path, nprocs: int, time: str | None, decomposition: str) -> None:
+    """Decompose what the parallel run needs, never deleting what only processor folders hold.
+
+    The times decomposed are those the utility aggregates: ``time``, else every time of the
+    undecomposed case that holds the cloud. Processor folders that hold nothing of their own
+    are made afresh (``decomposePar -force``); ones that do are kept: for ``nprocs`` ranks
+    the OpenFOAM clouds they lack are decomposed into them (``decomposePar -fields``), for
+    another number of ranks the run is refused, naming what decomposing would delete.
+    """
+    cloud = _cloud_name(case)
+    times = [
+        t for t in _selected(_times(case), time) if (case / t / "lagrangian" / cloud).is_dir()
+    ]
+    held = _processor_data(case)
+    found = processor_count(case)
+    ensure = ensure_decompose_par_dict
+    if not held:
+        ensure(case, nprocs, decomposition)
+        if times:
+            time_args = ["-time", ",".join(times)]
+        else:
+            time_args = ["-time", str(time)] if time is not None else []
+        run_application(case, "decomposePar", ["-force", *time_args])
+        return
+    listed = ", ".join(held[:4]) + (f" and {len(held) - 4} more" if len(held) > 4 else "")
+    if found != nprocs:
+        raise ConfigError(
+            f"case {case} is decomposed for {found} ranks, not {nprocs}, and its processor "
+            f"folders hold {listed}: decomposing it again (decomposePar -force) would delete "
+            f"them. Run on {found} ranks, or move the processor folders away first"
+        )
+    cells = sum(_cell_count(case / f"processor{r}") for r in range(found))
+    if cells != _cell_count(case):
+        raise ConfigError(
+            f"the processor folders of {case} ({cells} cells in all) were not decomposed from "
+            f"its mesh ({_cell_count(case)} cells), and they hold {listed}: decomposing the "
+            "case again would delete them. Move the processor folders away first"
+        )
+    missing = [
+        t
+        for t in times
+        if _native(case / t / "lagrangian" / cloud) is not None
+        and not all(
+            (case / f"processor{r}" / t / "lagrangian" / cloud).is_dir() for r in range(found)
+        )
+    ]
+    if missing:
+        ensure(case, nprocs, decomposition)
+        run_application(case, "decomposePar", ["-fields", "-time", ",".join(missing)])
+
+
+def _cell_count(case: Path) -> int:
+    from ._scenes import mesh_cell_count
+
+    return mesh_cell_count(case)
+
+
 def run_aggregate(
     case: PathLike,
     nprocs: int = 1,
@@ -214,10 +343,14 @@ def run_aggregate(
 
     Serial: ``diffusionAggregate -case <case> [-time t]``. Parallel: make
     ``system/decomposeParDict`` ask for ``nprocs`` subdomains (written with ``decomposition`` if
-    absent), ``decomposePar -force``, ``mpirun -np nprocs diffusionAggregate -parallel``, then
+    absent), ``decomposePar``, ``mpirun -np nprocs diffusionAggregate -parallel``, then
     ``reconstructPar -fields '(<outputs>)' -noLagrangian`` for the times written. An x cloud in
     the undecomposed case is read whole by every rank; decomposePar splits a native OpenFOAM
-    cloud with the case; a decomposed x cloud needs ``decompose=False``.
+    cloud with the case, and the times decomposed are those aggregated (``time``, else every
+    time that holds the cloud). The input is never deleted: processor folders that hold a
+    cloud part or a time of their own (a decomposed x cloud of ``write_cloud(..., nprocs=N)``,
+    a parallel solver run) are kept, and only the OpenFOAM clouds they lack are decomposed
+    into them; decomposed for another number of ranks, the run is refused.
 
     Parameters
     ----------
@@ -230,13 +363,21 @@ def run_aggregate(
     decomposition
         Method for a new ``decomposeParDict``: ``simple``, ``hierarchical`` or ``manual``.
     decompose
-        Run ``decomposePar -force`` first (default). ``False`` keeps the case's processor
-        folders as they are: a decomposed cloud (``write_cloud(..., nprocs=N)``) lives there.
+        Decompose what the run needs first (default). ``False`` runs on the processor folders
+        exactly as they are.
 
     Returns
     -------
     dict
         The summary the utility wrote (``postProcessing/diffusionAggregate/<time>/summary.json``).
+
+    Raises
+    ------
+    ConfigError
+        If the processor folders hold a cloud (or a time) of their own and are decomposed for
+        another number of ranks, or from another mesh.
+    FoamError
+        If an OpenFOAM program fails.
     """
     case = Path(case)
     if not (case / "system").is_dir():
@@ -246,8 +387,7 @@ def run_aggregate(
         run_application(case, UTILITY, time_args)
         return read_summary(case, time)
     if decompose:
-        ensure_decompose_par_dict(case, nprocs, decomposition)
-        run_application(case, "decomposePar", ["-force", *time_args])
+        _decompose(case, nprocs, time, decomposition)
     run_application(case, UTILITY, time_args, nprocs=nprocs)
     fields = output_fields(case)
     written = [

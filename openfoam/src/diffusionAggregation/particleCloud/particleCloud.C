@@ -322,6 +322,9 @@ Foam::particleCloud::particleCloud
             << "No cloud " << cloudName << " (" << cloudFormat
             << " format) in " << dir_ << exit(FatalError);
     }
+
+    // After the parts' own checks, which name a missing or foreign part
+    checkWholeAndParts();
 }
 
 

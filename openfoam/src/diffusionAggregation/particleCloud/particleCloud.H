@@ -246,6 +246,16 @@ class particleCloud
             const bool latticeSearch
         );
 
+        //- Fatal error if the cloud is both whole (in the undecomposed
+        //  case) and decomposed (processor parts), naming both, unless the
+        //  parts are decomposePar's split of the same OpenFOAM cloud (as
+        //  many parcels in all); collective
+        void checkWholeAndParts() const;
+
+        //- The number of entries of a list file, from the count after its
+        //  header
+        static label listLength(const objectRegistry& db, const fileName& file);
+
         //- Fatal error naming the processor parts of a decomposed cloud
         //  that are missing (here: this rank has its part; file: the
         //  part's file to name)
@@ -268,8 +278,15 @@ class particleCloud
         //- Read an OpenFOAM cloud (this rank's part in parallel)
         void readNative(const bool readU);
 
-        //- Check the parcels of an OpenFOAM cloud against the mesh
+        //- Check the parcels of an OpenFOAM cloud against the mesh: tets of
+        //  the mesh, barycentric coordinates inside them, positions as in
+        //  the positions file (when there is one)
         void checkNative(const class passiveParticleCloud& cloud) const;
+
+        //- Fatal error naming the parts of an OpenFOAM cloud whose parcels
+        //  carry nParticle that have no nParticle file (here: this rank's
+        //  part has it); collective
+        void checkNParticle(const bool here) const;
 
 
 public:

@@ -98,6 +98,139 @@ Foam::vectorField Foam::particleCloud::handedOn
 }
 
 
+Foam::label Foam::particleCloud::listLength
+(
+    const objectRegistry& db,
+    const fileName& file
+)
+{
+    IFstream is(file);
+    readHeader(db, is, file);
+    const label n = readLabel(is);
+    if (is.bad() || is.fail() || n < 0)
+    {
+        FatalIOErrorInFunction(is)
+            << "No list length after the header of " << file
+            << exit(FatalIOError);
+    }
+    return n;
+}
+
+
+void Foam::particleCloud::checkWholeAndParts() const
+{
+    const Time& runTime = mesh_.time();
+    const fileName whole(cloudDir(runTime, name_));
+    const bool wholeX = isFile(whole/"x") && xParts(whole) < 0;
+    const bool wholeNative = nativeIn(whole);
+    if (!wholeX && !wholeNative)
+    {
+        return;
+    }
+
+    // The parts: this rank's in parallel; serial, every processor folder's
+    const fileName root(runTime.globalPath());
+    DynamicList<fileName> dirs;
+    if (Pstream::parRun())
+    {
+        dirs.append(localDir(runTime, name_));
+    }
+    else
+    {
+        for (label proci = 0; isDir(root/("processor" + Foam::name(proci))); ++proci)
+        {
+            dirs.append
+            (
+                root/("processor" + Foam::name(proci))/runTime.timeName()
+               /"lagrangian"/name_
+            );
+        }
+    }
+    bool partsX = false;
+    bool partsNative = false;
+    label nParts = 0;
+    label nInParts = 0;
+    for (const fileName& dir : dirs)
+    {
+        if (xParts(dir) >= 0)
+        {
+            partsX = true;
+            ++nParts;
+        }
+        else if (nativeIn(dir))
+        {
+            partsNative = true;
+            ++nParts;
+            nInParts += listLength
+            (
+                mesh_,
+                dir/(isFile(dir/"coordinates") ? "coordinates" : "positions")
+            );
+        }
+    }
+    reduce(partsX, orOp<bool>());
+    reduce(partsNative, orOp<bool>());
+    if (!partsX && !partsNative)
+    {
+        return;
+    }
+    reduce(nParts, sumOp<label>());
+    reduce(nInParts, sumOp<label>());
+    if (Pstream::parRun() && nParts != Pstream::nProcs())
+    {
+        // Parts missing: the reader names them (checkParts)
+        return;
+    }
+
+    // Serial and parallel runs read the same cloud when the parts are
+    // decomposePar's split of the whole OpenFOAM cloud (the same parcels,
+    // as many in all), or when the whole cloud is an x cloud and the parts
+    // are not (every rank reads the whole x cloud; decomposePar also splits
+    // an x cloud beside an OpenFOAM one into parts that are never read)
+    if (wholeX && !partsX)
+    {
+        return;
+    }
+    label nWhole = -1;
+    if (wholeNative && !wholeX)
+    {
+        nWhole = listLength
+        (
+            mesh_,
+            whole/(isFile(whole/"coordinates") ? "coordinates" : "positions")
+        );
+        if (partsNative && !partsX && nWhole == nInParts)
+        {
+            return;
+        }
+    }
+
+    FatalErrorInFunction
+        << "The cloud " << name_ << " at time " << runTime.timeName()
+        << " is there twice:" << nl
+        << "    whole, in " << whole << " ("
+        << (wholeX ? "an x cloud" : "an OpenFOAM cloud");
+    if (nWhole >= 0)
+    {
+        FatalError << ", " << nWhole << " parcels";
+    }
+    FatalError
+        << ")" << nl
+        << "    decomposed, in " << root/"processor*"/runTime.timeName()
+          /"lagrangian"/name_ << " (" << nParts << " parts, "
+        << (partsX ? "an x cloud" : "an OpenFOAM cloud");
+    if (partsNative && !partsX)
+    {
+        FatalError << ", " << nInParts << " parcels";
+    }
+    FatalError
+        << ")" << nl
+        << "    A serial run would read the first, a parallel one the"
+        << " second: remove the one that is not meant; nothing written"
+        << exit(FatalError);
+}
+
+
 void Foam::particleCloud::checkParts(const word& file, const bool here) const
 {
     const Time& runTime = mesh_.time();

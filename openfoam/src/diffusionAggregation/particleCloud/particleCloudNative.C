@@ -68,6 +68,37 @@ static void readPositionsFile
     }
 }
 
+// True if the parcels of the cloud in dir carry nParticle: the class of
+// its position file names a parcel of OpenFOAM's intermediate library
+// (KinematicParcel and those derived from it: colliding, MPPIC, thermo,
+// reacting, spray), or the folder holds KinematicParcel's other fields
+// (decomposePar writes the parts' position files as Cloud<passiveParticle>)
+static bool carriesNParticle(const objectRegistry& db, const fileName& dir)
+{
+    if (isFile(dir/"dTarget") || (isFile(dir/"rho") && isFile(dir/"age")))
+    {
+        return true;
+    }
+    const fileName file
+    (
+        dir/(isFile(dir/"coordinates") ? "coordinates" : "positions")
+    );
+    if (!isFile(file))
+    {
+        return false;
+    }
+    IFstream is(file);
+    const word cls(particleCloud::readHeader(db, is, file).headerClassName());
+    for (const char* kind : {"Kinematic", "Thermo", "Reacting", "Spray", "MPPIC"})
+    {
+        if (cls.find(kind) != string::npos)
+        {
+            return true;
+        }
+    }
+    return false;
+}
+
 } // End namespace Foam
 
 
@@ -105,13 +136,32 @@ void Foam::particleCloud::checkNative(const passiveParticleCloud& cloud) const
                 << " on another mesh or decomposition; nothing written"
                 << exit(FatalError);
         }
+
+        // Inside its tet: barycentric coordinates >= 0 summing to 1, within
+        // the round-off of a file written with 6 significant digits
+        const barycentric& y = p.coordinates();
+        const scalar tol = 1e-5;
+        const scalar sum = y.a() + y.b() + y.c() + y.d();
+        if
+        (
+            !(min(min(y.a(), y.b()), min(y.c(), y.d())) >= -tol)
+         || !(mag(sum - 1) <= tol)
+        )
+        {
+            FatalErrorInFunction
+                << "Parcel " << i << " of " << file << " has barycentric"
+                << " coordinates " << y << " (sum " << sum << ") in cell "
+                << c << ": not inside its tet (each must be >= 0 and their"
+                << " sum 1, to " << tol << "); nothing written"
+                << exit(FatalError);
+        }
         ++i;
     }
 
     // The solver's own positions (writeLagrangianPositions): each parcel's
     // cell, and its position within round-off of >= 6 significant digits
     const fileName posFile(dir_/"positions");
-    if (!isFile(dir_/"coordinates") || !isFile(posFile))
+    if (!isFile(posFile))
     {
         return;
     }
@@ -141,6 +191,46 @@ void Foam::particleCloud::checkNative(const passiveParticleCloud& cloud) const
                 << " mesh; nothing written" << exit(FatalError);
         }
         ++i;
+    }
+}
+
+
+void Foam::particleCloud::checkNParticle(const bool here) const
+{
+    boolList have(Pstream::nProcs(), false);
+    have[Pstream::myProcNo()] = here;
+    Pstream::gatherList(have);
+    Pstream::scatterList(have);
+
+    OStringStream missing;
+    label nMissing = 0;
+    forAll(have, proci)
+    {
+        if (!have[proci])
+        {
+            const fileName file
+            (
+                Pstream::parRun()
+              ? mesh_.time().globalPath()/("processor" + Foam::name(proci))
+               /mesh_.time().timeName()/"lagrangian"/name_/"nParticle"
+              : dir_/"nParticle"
+            );
+            missing << "    " << file << nl;
+            ++nMissing;
+        }
+    }
+    if (nMissing)
+    {
+        FatalErrorInFunction
+            << "Missing nParticle (particles per parcel) of the OpenFOAM"
+            << " cloud " << name_ << " at time " << mesh_.time().timeName()
+            << ":" << nl << missing.str().c_str()
+            << "    its parcels carry one (their volume and momentum are"
+            << " nParticle times a particle's)"
+            << (nMissing < have.size() ? ", and the other parts have it" : "")
+            << ": without it every parcel would count as one particle."
+            << " Write the cloud again (or decomposePar it again); nothing"
+            << " written" << exit(FatalError);
     }
 }
 
@@ -190,6 +280,14 @@ void Foam::particleCloud::readNative(const bool readU)
     checkLength("d", d_.size(), n);
     checkPositive("d", d_);
 
+    // A parcel stands for nParticle particles: where the parcel type has it,
+    // every part of the cloud must (one particle per parcel would be a
+    // silently wrong volume and momentum)
+    const bool hasN = isFile(dir_/"nParticle");
+    if (returnReduce(hasN || carriesNParticle(mesh_, dir_), orOp<bool>()))
+    {
+        checkNParticle(hasN);
+    }
     if (readFile(dir_/"nParticle", false, nParticle_))
     {
         checkLength("nParticle", nParticle_.size(), n);
