@@ -23,8 +23,8 @@ from ._case import (
     write_fv_schemes,
     write_fv_solution,
 )
-from ._env import apply_foam_environment
 from ._decompose import processor_count
+from ._env import apply_foam_environment
 from ._exceptions import ConfigError, FoamError, PathLike, ReadError
 from ._foamio import read_list_length, read_vol_field
 
@@ -285,9 +285,7 @@ def _decompose(case: Path, nprocs: int, time: str | None, decomposition: str) ->
     another number of ranks the run is refused, naming what decomposing would delete.
     """
     cloud = _cloud_name(case)
-    times = [
-        t for t in _selected(_times(case), time) if (case / t / "lagrangian" / cloud).is_dir()
-    ]
+    times = [t for t in _selected(_times(case), time) if (case / t / "lagrangian" / cloud).is_dir()]
     held = _processor_data(case)
     found = processor_count(case)
     ensure = ensure_decompose_par_dict
