@@ -36,6 +36,7 @@ ITEMS = {
     "test_properties": "Item 12: property-based test",
     "test_malformed_input": "Bad input",
     "test_faults": "Faults: read-only case, full disk, idempotence, inputs, the Python runner",
+    "test_integrity": "Data integrity: input kept, no silent defaults, serial = parallel",
 }
 
 

@@ -215,14 +215,17 @@ def _report(
     packing_limit: float = 0.64,
     lattice: bool = False,
     details: bool = False,
+    verdict: bool = True,
 ) -> int:
-    """Print the checks of an aggregated case and PASS/FAIL; return the exit status."""
+    """Print the checks of an aggregated case (and PASS/FAIL if ``verdict``); return the exit
+    status."""
     from ._checks import format_results, run_checks
 
     results = run_checks(case, time, cloud, tolerance, packing_limit, lattice)
     print(format_results(results, details=details))
     failed = [r for r in results if not r.passed]
-    print("FAIL" if failed else "PASS")
+    if verdict:
+        print("FAIL" if failed else "PASS")
     return 1 if failed else 0
 
 
@@ -248,8 +251,12 @@ def _check(args: argparse.Namespace) -> int:
         args.packing_limit,
         args.lattice,
         args.details,
+        verdict=False,
     )
-    return 1 if failed or status else 0
+    # the verdict is that of every line above: mesh, serial vs parallel, the case's checks
+    failed |= bool(status)
+    print("FAIL" if failed else "PASS")
+    return 1 if failed else 0
 
 
 def _plot(args: argparse.Namespace) -> int:

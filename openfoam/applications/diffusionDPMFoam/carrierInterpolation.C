@@ -95,7 +95,33 @@ Foam::carrierInterpolation::carrierInterpolation
 
     d.readIfPresent("fields", fields_);
 
+    // Only what the cloud samples: the carrier velocity, density and
+    // viscosity its parcels interpolate, and the carrier fraction its drag
+    // reads.  A solved field such as p is not sampled, and its boundary
+    // conditions (fixedFluxPressure) cannot be evaluated outside its
+    // equation.
     const fvMesh& mesh = U.mesh();
+    wordList sampled;
+    for
+    (
+        const word& name
+      : {
+            U.name(),
+            alpha.name(),
+            IOobject::groupName("rho", U.group()),
+            IOobject::groupName("mu", U.group())
+        }
+    )
+    {
+        if
+        (
+            mesh.foundObject<volScalarField>(name)
+         || mesh.foundObject<volVectorField>(name)
+        )
+        {
+            sampled.append(name);
+        }
+    }
     forAll(fields_, i)
     {
         const word& name = fields_[i];
@@ -105,19 +131,12 @@ Foam::carrierInterpolation::carrierInterpolation
                 << "Field " << name << " listed twice in fields"
                 << exit(FatalIOError);
         }
-        if
-        (
-            !mesh.foundObject<volScalarField>(name)
-         && !mesh.foundObject<volVectorField>(name)
-        )
+        if (!sampled.found(name))
         {
-            wordList known(mesh.names<volScalarField>());
-            known.append(mesh.names<volVectorField>());
-            Foam::sort(known);
             FatalIOErrorInFunction(d)
-                << "Cannot interpolate " << name << ": not a carrier"
-                << " volScalarField or volVectorField of the solver; valid: "
-                << flatOutput(known) << exit(FatalIOError);
+                << "Cannot interpolate " << name << ": not a carrier field"
+                << " the cloud samples; valid: " << flatOutput(sampled)
+                << exit(FatalIOError);
         }
     }
 

@@ -42,7 +42,9 @@ Usage
     interpolation
     {
         fields      (U.air);            // default: the cloud's U; add alpha.air
-                                        // for the drag to read S(alpha.air)
+                                        // for the drag to read S(alpha.air);
+                                        // valid: U, alpha, rho, mu of the
+                                        // carrier (what the cloud samples)
         smooth      true;               // default true; false: the raw fields
         velocity    weighted;           // weighted | plain
     }

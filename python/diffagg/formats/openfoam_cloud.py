@@ -11,7 +11,8 @@ file            use
                 default of v1912's ``etc/controlDict``)
 ``d``           parcel diameter (m)
 ``U``           parcel velocity (m/s), optional
-``nParticle``   particles per parcel, optional (1 if absent)
+``nParticle``   particles per parcel: required where the parcels carry it (KinematicParcel
+                and its kin: DPMFoam, MPPICFoam), else 1
 ``origId``      ids, optional
 ==============  =========================================================================
 
@@ -50,7 +51,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._exceptions import PathLike, ReadError
-from .._foamio import _arch, _format_of, _open, read_field_list
+from .._foamio import _arch, _format_of, _open, read_field_list, read_header
 from ._base import Snapshot, make_snapshot, register_format
 
 __all__ = ["cloud_folders", "read", "read_positions", "read_positions_cells"]
@@ -190,6 +191,19 @@ def cloud_folders(path: PathLike, cloud: str | None = None) -> list[Path]:
     return found
 
 
+#: parcels of OpenFOAM's intermediate library (KinematicParcel and those derived from it)
+_NPARTICLE_PARCELS = re.compile(r"Kinematic|Thermo|Reacting|Spray|MPPIC")
+
+
+def _carries_nparticle(folder: Path) -> bool:
+    """True if the parcels of a cloud stand for nParticle particles each: the class of its
+    positions file names a KinematicParcel type, or KinematicParcel's other fields are there
+    (decomposePar writes the parts' position files as ``Cloud<passiveParticle>``)."""
+    if (folder / "dTarget").is_file() or all((folder / f).is_file() for f in ("rho", "age")):
+        return True
+    return bool(_NPARTICLE_PARCELS.search(read_header(folder / "positions").get("class", "")))
+
+
 def _read_one(folder: Path, parcels: str, forces: str | None) -> Snapshot:
     if not (folder / "positions").is_file():
         raise ReadError(
@@ -218,7 +232,7 @@ def _read_one(folder: Path, parcels: str, forces: str | None) -> Snapshot:
 
     d = field("d", True, 1)
     u = field("U", False, 2)
-    count = field("nParticle", False, 1)
+    count = field("nParticle", _carries_nparticle(folder) and parcels != "parcel", 1)
     frc = field(forces, True, 2) if forces is not None else None
     ids_path = folder / "origId"
     ids = read_field_list(ids_path) if ids_path.is_file() else None

@@ -31,8 +31,12 @@ namespace Foam
 {
 
 // The aggregation dictionary as the integrators read it: their
-// coefficients from autoCoeffs, the fallback's solver tolerance 1e-6
-// unless the user gave a solver
+// coefficients from autoCoeffs, the fallback's solver tolerance 1e-14
+// unless the user gave a solver.  DIC is an incomplete factorisation of
+// each processor's block, so a solve stopped early stops at an iterate that
+// depends on the decomposition: measured serial vs 2 ranks on a graded box
+// (36000 cells, corrected Laplacian, b = 10 d_p), 3.3e-4 at tolerance 1e-6,
+// 3.4e-11 at 1e-13, 4.8e-12 at 1e-14 (2.5 times the iterations of 1e-6)
 static dictionary delegateDict
 (
     const dictionary& dict,
@@ -56,7 +60,7 @@ static dictionary delegateDict
         dictionary solver;
         solver.add("solver", "PCG");
         solver.add("preconditioner", "DIC");
-        solver.add("tolerance", 1e-6);
+        solver.add("tolerance", 1e-14);
         solver.add("relTol", 0.0);
         d.set("solver", solver);
     }

@@ -24,8 +24,10 @@ Description
     whose few small cells set lambdaMax, or b far above dx) and with a
     Laplacian that has an explicit correction, Richardson-extrapolated
     implicit Euler (N = 6, 9 solves per component) with a PCG tolerance of
-    1e-6 (conservation is restored whatever the tolerance; 1e-12 changes
-    the error in the fourth digit only) unless \c solver is given.
+    1e-14 unless \c solver is given: conservation is restored whatever the
+    tolerance, but DIC factorises each processor's block, so a solve
+    stopped early is decomposition-dependent (serial vs 2 ranks 3e-4 at
+    1e-6); at 1e-14 both are the converged solution, equal to 1e-11.
 
     The run summary's smoothingChoice names the model picked, K or the
     solves, a, the equivalent b/dx and the reason.
