@@ -38,6 +38,7 @@ ITEMS = {
     "test_faults": "Faults: read-only case, full disk, idempotence, inputs, the Python runner",
     "test_transaction": "All or nothing: every failure point of a run swept (failed and "
     "killed, serial and 2 ranks), a full disk page by page, read-only folders",
+    "test_integrity": "Data integrity: input kept, no silent defaults, serial = parallel",
 }
 
 
