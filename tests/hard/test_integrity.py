@@ -92,7 +92,8 @@ def test_imported_decomposed_cloud_survives_cli_run(tmp_path: Path, record) -> N
     assert _cli(tmp_path, "import", "whole", "dem.npz", "--time", "0").returncode == 0
     serial = _cli(tmp_path, "run", "whole")
     diff = _worst(_outputs(tmp_path / "whole"), _outputs(tmp_path / "box"))
-    record("decomposed cloud imported for 2 ranks, then `diffagg run --np 2` twice",
+    record("decomposed cloud imported for 2 ranks, then `diffagg run --np 2` twice: "
+           f"kept {after == before}, vs the whole cloud serial {diff:.1e}",
            serialVsParallel=diff, survived=after == before)  # fmt: skip
     for run in [*runs, serial]:
         assert run.returncode == 0, run.stderr
@@ -123,7 +124,7 @@ def test_decomposed_cloud_survives_run_aggregate(tmp_path: Path, record) -> None
         diffagg.run_aggregate(case, nprocs=3)
     message = str(info.value)
     record("decomposed cloud written for 2 ranks: run_aggregate(nprocs=2), then nprocs=3",
-           survived=kept, refusal=message)  # fmt: skip
+           survived=kept, refusal=message[message.find("is decomposed"):])  # fmt: skip
     assert summary["particles"]["decomposed"] and summary["particles"]["located"] == 300
     assert kept
     assert "processor*/0/lagrangian/particles" in message and "decomposed for 2 ranks" in message
@@ -176,7 +177,7 @@ def test_native_cloud_at_a_later_time_cli(column: Path, tmp_path: Path, record) 
     par = _outputs(tmp_path / "col", TIME) if parallel.returncode == 0 else {}
     serial = _cli(tmp_path, "run", "col")
     diff = _worst(_outputs(tmp_path / "col", TIME), par) if par else float("nan")
-    record("OpenFOAM cloud at a later time only, `diffagg run col --np 2`",
+    record(f"OpenFOAM cloud at a later time only, `diffagg run col --np 2`: vs serial {diff:.1e}",
            serialVsParallel=diff)  # fmt: skip
     assert parallel.returncode == 0, parallel.stderr
     assert serial.returncode == 0, serial.stderr
@@ -375,7 +376,8 @@ def test_auto_richardson_fallback_serial_equals_parallel(tmp_path: Path, record)
     loose_serial = _outputs(loose)
     diffagg.run_aggregate(loose, nprocs=2, time="0")
     loose_diff = _worst(loose_serial, _outputs(loose))
-    record("auto -> richardson (graded 20:1, corrected, b = 10 d_p), serial vs 2 ranks",
+    record(f"auto -> richardson (graded 20:1, corrected, b = 10 d_p): serial vs 2 ranks "
+           f"{diff:.1e} (PCG stopped at 1e-6: {loose_diff:.1e})",
            serialVsParallel=diff, pcg1e6SerialVsParallel=loose_diff,
            iterations=s1["fields"][ALPHA]["iterations"])  # fmt: skip
     assert s1["smoothingChoice"]["model"] == s2["smoothingChoice"]["model"] == "richardson"
