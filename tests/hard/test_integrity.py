@@ -359,26 +359,46 @@ def _graded_corrected(case: Path, solver: dict | None = None) -> Path:
     return case
 
 
-def test_auto_richardson_fallback_serial_equals_parallel(tmp_path: Path, record) -> None:
-    """auto's richardson fallback (graded mesh, corrected Laplacian, large b) on 2 ranks equals
-    serial to 1e-10 in alpha, alpha U and F (3e-5 apart when its PCG stopped at 1e-6: DIC
-    factorises each rank's block, so an early stop depends on the decomposition)."""
-    case = _graded_corrected(tmp_path / "graded")
+def _rod(case: Path, solver: dict | None = None) -> Path:
+    """A rod of 40 cells 1 mm long and 30 um across (aspect ratio 33 to 100 and b = 3 d_p):
+    chebyshev would need more than maxStages products, auto falls back to richardson."""
+    from . import _meshes
+
+    case = _meshes.rod(case, [(0.04, 40)], 3e-5)
+    diffagg.write_cloud(case, **random_particles(20, (0, 0, 0), (0.04, 3e-5, 3e-5), 1e-3, seed=8))
+    diffagg.write_aggregate_dict(case, bandwidth=3, **({"solver": solver} if solver else {}))
+    diffagg.write_decompose_par_dict(case, 2, divisions=(2, 1, 1))
+    return case
+
+
+LOOSE = {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-6, "relTol": 0}
+FALLBACKS = {
+    "graded 20:1, corrected Laplacian, b = 10 d_p": _graded_corrected,
+    "rod of aspect ratio 100, b = 3 d_p (K > maxStages)": _rod,
+}
+
+
+@pytest.mark.parametrize("scene", list(FALLBACKS))
+def test_auto_richardson_fallback_serial_equals_parallel(
+    tmp_path: Path, scene: str, record
+) -> None:
+    """auto's richardson fallback -- with an explicit correction, or where chebyshev would need
+    too many products -- on 2 ranks equals serial to 1e-10 in alpha, alpha U and F. (With its
+    PCG stopped at 1e-6 they were up to 4e-3 apart: DIC factorises each rank's block, so an
+    early stop depends on the decomposition.)"""
+    make = FALLBACKS[scene]
+    case = make(tmp_path / "case")
     s1 = diffagg.run_aggregate(case, time="0")
     serial = _outputs(case)
     s2 = diffagg.run_aggregate(case, nprocs=2, time="0")
     diff = _worst(serial, _outputs(case))
-    loose = _graded_corrected(
-        tmp_path / "loose",
-        {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-6, "relTol": 0},
-    )
+    loose = make(tmp_path / "loose", LOOSE)
     diffagg.run_aggregate(loose, time="0")
     loose_serial = _outputs(loose)
     diffagg.run_aggregate(loose, nprocs=2, time="0")
     loose_diff = _worst(loose_serial, _outputs(loose))
-    record(f"auto -> richardson (graded 20:1, corrected, b = 10 d_p): serial vs 2 ranks "
-           f"{diff:.1e} (PCG stopped at 1e-6: {loose_diff:.1e})",
-           serialVsParallel=diff, pcg1e6SerialVsParallel=loose_diff,
+    record(f"auto -> richardson ({scene}): serial vs 2 ranks {diff:.1e} (PCG stopped at 1e-6: "
+           f"{loose_diff:.1e})", serialVsParallel=diff, pcg1e6SerialVsParallel=loose_diff,
            iterations=s1["fields"][ALPHA]["iterations"])  # fmt: skip
     assert s1["smoothingChoice"]["model"] == s2["smoothingChoice"]["model"] == "richardson"
     assert diff <= 1e-10
@@ -389,10 +409,7 @@ def test_check_verdict_is_every_line(tmp_path: Path, record) -> None:
     """`diffagg check CASE --np 2`: its last line and exit status are the conjunction of every
     line -- FAIL and 1 when only `serial vs 2 ranks` fails (a user's loose PCG tolerance), PASS
     and 0 with the defaults."""
-    loose = _graded_corrected(
-        tmp_path / "loose",
-        {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-6, "relTol": 0},
-    )
+    loose = _graded_corrected(tmp_path / "loose", LOOSE)
     _graded_corrected(tmp_path / "good")
     bad, good = (_cli(tmp_path, "check", name, "--np", "2") for name in ("loose", "good"))
     lines = bad.stdout.strip().splitlines()

@@ -36,7 +36,9 @@ namespace Foam
 // each processor's block, so a solve stopped early stops at an iterate that
 // depends on the decomposition: measured serial vs 2 ranks on a graded box
 // (36000 cells, corrected Laplacian, b = 10 d_p), 3.3e-4 at tolerance 1e-6,
-// 3.4e-11 at 1e-13, 4.8e-12 at 1e-14 (2.5 times the iterations of 1e-6)
+// 3.4e-11 at 1e-13, 4.8e-12 at 1e-14 (2.5 times the iterations of 1e-6);
+// on a rod of aspect ratio 100 4e-3 at 1e-6, 7.6e-11 at 1e-14 and no less
+// at 1e-16 (the round-off of that ill-conditioned system)
 static dictionary delegateDict
 (
     const dictionary& dict,

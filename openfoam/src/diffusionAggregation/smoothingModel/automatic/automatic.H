@@ -26,8 +26,8 @@ Description
     implicit Euler (N = 6, 9 solves per component) with a PCG tolerance of
     1e-14 unless \c solver is given: conservation is restored whatever the
     tolerance, but DIC factorises each processor's block, so a solve
-    stopped early is decomposition-dependent (serial vs 2 ranks 3e-4 at
-    1e-6); at 1e-14 both are the converged solution, equal to 1e-11.
+    stopped early is decomposition-dependent (serial vs 2 ranks up to 4e-3
+    at 1e-6); at 1e-14 both are the converged solution, equal to 1e-10.
 
     The run summary's smoothingChoice names the model picked, K or the
     solves, a, the equivalent b/dx and the reason.
