@@ -160,7 +160,7 @@ def tets_with_exact_gaussian(tmp_path_factory) -> dict[str, Any]:
     "entries",
     [
         {"seeding": "firstMoment", "smoothing": "richardson", "richardsonCoeffs": {"nSteps": 6}},
-        {"solver": None},  # the defaults: auto falls back to richardson, PCG 1e-6
+        {"solver": None},  # the defaults: auto falls back to richardson, PCG 1e-14
     ],
     ids=["richardson", "default"],
 )
