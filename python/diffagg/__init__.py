@@ -69,6 +69,7 @@ from ._scenes import (
     triangle_prism_mesh,
     wall_cloud,
 )
+from ._settings import AggregateSettings
 from .formats import Snapshot, available_formats, import_dem, register_format
 from .formats import read as read_dem
 from .formats import write as write_dem
@@ -78,6 +79,7 @@ __version__ = "0.1.0"
 __all__ = [
     "CLOUDS",
     "MESHES",
+    "AggregateSettings",
     "CheckResult",
     "Cloud",
     "ConfigError",

@@ -15,6 +15,7 @@ import numpy.typing as npt
 
 from ._exceptions import ConfigError, PathLike, ReadError
 from ._foamio import Entry, _atomic_write, _header, format_entries, write_field_list
+from ._settings import AggregateSettings
 
 __all__ = [
     "decomposition_settings",
@@ -184,25 +185,57 @@ def write_fv_solution(
     return write_dictionary(Path(case) / "system" / "fvSolution", content)
 
 
-def write_aggregate_dict(case: PathLike, **entries: Entry) -> Path:
-    """Write ``system/diffusionAggregateDict`` from keyword arguments.
+def write_aggregate_dict(
+    case: PathLike,
+    settings: AggregateSettings | None = None,
+    comments: bool = False,
+    folder: str = "system",
+    **entries: Entry,
+) -> Path:
+    """Write ``<folder>/diffusionAggregateDict`` from settings or keyword arguments.
 
-    Keys are written as given, so the dictionary follows whatever the C++ utility reads:
-    nested mappings become sub-dictionaries, lists become lists, bools ``true``/``false``.
+    The keys go through :class:`diffagg.AggregateSettings`: an unknown key (or ``<model>Coeffs``
+    key) is refused, listing the valid ones and the nearest, before anything is written.
+
+    Parameters
+    ----------
+    case
+        The case folder.
+    settings
+        The settings (``AggregateSettings().full()`` is every key at its default); or give the
+        keys as keyword arguments instead.
+    comments
+        Write each key's meaning and default above it (as ``diffagg init`` does).
+    folder
+        ``system`` (diffusionAggregate) or ``constant`` (diffusionDPMFoam).
+    **entries
+        Dictionary keys: nested mappings become sub-dictionaries, lists lists, bools
+        ``true``/``false``.
 
     Examples
     --------
     >>> write_aggregate_dict(case, cloud="particles", outputs=["alpha", "U", "F"],
     ...                      bandwidth=6, smoothing="implicitEuler",
-    ...                      implicitEulerCoeffs={"nSteps": 8},
-    ...                      laplacian='"Gauss linear uncorrected"')  # doctest: +SKIP
+    ...                      implicitEulerCoeffs={"nSteps": 8})  # doctest: +SKIP
 
     Returns
     -------
     pathlib.Path
         The path written.
+
+    Raises
+    ------
+    ConfigError
+        On an unknown key, or both ``settings`` and keyword arguments.
     """
-    return write_dictionary(Path(case) / "system" / AGGREGATE_DICT, entries)
+    path = Path(case) / folder / AGGREGATE_DICT
+    if settings is None:
+        settings = AggregateSettings.from_entries(entries, where=str(path))
+    elif entries:
+        raise ConfigError("write_aggregate_dict: give settings or keys, not both")
+    header = _header("dictionary", AGGREGATE_DICT, False, folder)
+    _atomic_write(path, [header, (settings.text(comments) + _FOOTER).encode()])
+    return path
 
 
 def _split(n: int) -> list[int]:

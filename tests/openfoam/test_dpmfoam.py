@@ -324,6 +324,24 @@ def test_interpolation_smooth_false_is_aggregation_only(tmp_path: Path) -> None:
         ("velocity        weighted;", "scheme cell;", "Unknown key 'scheme' in interpolation"),
         ("velocity        weighted;", "velocity mean;", "velocity must be weighted or plain"),
         ("(U.air)", "(U.air nosuch)", "Cannot interpolate nosuch"),
+        (
+            "bandwidth       6;",
+            "bandwith 6;",
+            "Unknown key 'bandwith' in diffusionAggregateDict (did you mean 'bandwidth'?)",
+        ),
+        (
+            "relTol          0;",
+            "reltol 0;",
+            "Unknown key 'reltol' in solver (did you mean 'relTol'?)",
+        ),
+        (
+            "richardsonCoeffs",
+            "richardsonCoefs",
+            (
+                "Unknown key 'richardsonCoefs' in diffusionAggregateDict (did you mean "
+                "'richardsonCoeffs'?)"
+            ),
+        ),
     ],
 )
 def test_bad_interpolation_keys_are_refused(
@@ -349,7 +367,7 @@ def test_bad_interpolation_keys_are_refused(
     out = r.stdout + r.stderr
     assert r.returncode != 0
     assert message in out and "diffusionAggregateDict" in out
-    if "Unknown key" in message:
+    if "in interpolation" in message:
         assert "(fields smooth velocity)" in out
     written = [p.name for p in run.iterdir() if re.fullmatch(r"[0-9.e-]+", p.name)]
     assert written == ["0"], written

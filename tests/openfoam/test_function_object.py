@@ -171,3 +171,35 @@ def test_force_on_fluid_without_smoothing_is_the_momentum_source_per_volume(
         assert np.abs(force - expected).max() <= 1e-12 * np.abs(expected).max()
         assert not (case / time / "alpha.kinematicCloud").exists()
         assert (volumes @ force) @ g > 0
+
+
+@pytest.mark.parametrize(
+    ("keys", "message"),
+    [
+        ({**KEYS, "cloud": "kinematicClod"}, "No cloud kinematicClod in the registry"),
+        (
+            {**{k: v for k, v in KEYS.items() if k != "bandwidth"}, "bandwith": 3},
+            (
+                "Unknown key 'bandwith' in controlDict.functions.coarseGraining1 (did you mean "
+                "'bandwidth'?)"
+            ),
+        ),
+        (
+            {**KEYS, "implicitEulerCoeffs": {"nStep": 2}},
+            "Unknown key 'nStep' in implicitEulerCoeffs (did you mean 'nSteps'?)",
+        ),
+        ({**KEYS, "writeControll": "timeStep"}, "(did you mean 'writeControl'?)"),
+    ],
+)
+def test_bad_function_entry_fails_before_the_first_step(
+    tmp_path: Path, keys: dict[str, Any], message: str
+) -> None:
+    """A wrong cloud name or key stops the solver when the function object is built, before
+    it computes a step (not at the first write time)."""
+    with pytest.raises(diffagg.FoamError) as info:
+        _run("DPMFoam", tmp_path / "case", 1, function_object=True, keys=keys)
+    text = " ".join(str(info.value).split())
+    assert message in text, text
+    log = (tmp_path / "case" / "log.DPMFoam").read_text()
+    assert "Evolving kinematicCloud" not in log
+    assert not any((tmp_path / "case" / t).exists() for t in TIMES)

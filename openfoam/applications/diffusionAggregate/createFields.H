@@ -13,7 +13,8 @@ IOdictionary aggregateDict
     )
 );
 
-coarseGraining aggregator(mesh, aggregateDict);
+// Its keys, and interpolation (particleSampling's)
+coarseGraining aggregator(mesh, aggregateDict, wordList({"interpolation"}));
 
 particleSampling sampling(mesh, aggregateDict);
 

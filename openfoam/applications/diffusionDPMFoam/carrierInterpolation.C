@@ -11,6 +11,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "carrierInterpolation.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //
 
@@ -70,17 +71,13 @@ Foam::carrierInterpolation::carrierInterpolation
     }
     const dictionary& d = *ptr;
 
-    const wordList valid({"fields", "smooth", "velocity"});
-    for (const word& key : d.toc())
-    {
-        if (!valid.found(key))
-        {
-            FatalIOErrorInFunction(d)
-                << "Unknown key '" << key << "' in interpolation; valid: "
-                << flatOutput(valid) << " (the sampling scheme is the cloud's"
-                << " interpolationSchemes)" << exit(FatalIOError);
-        }
-    }
+    // (the sampling scheme is the cloud's interpolationSchemes)
+    dictionaryKeys::check
+    (
+        d,
+        wordList({"fields", "smooth", "velocity"}),
+        "interpolation"
+    );
 
     active_ = d.getOrDefault<bool>("smooth", true);
 

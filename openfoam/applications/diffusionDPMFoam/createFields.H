@@ -161,7 +161,13 @@ IOdictionary diffusionAggregateDict
 );
 
 // Aggregation of the cloud's coupling fields (theta, Su, Sp)
-coarseGraining aggregation(mesh, diffusionAggregateDict);
+// Its keys, and interpolation (carrierInterpolation's)
+coarseGraining aggregation
+(
+    mesh,
+    diffusionAggregateDict,
+    wordList({"interpolation"})
+);
 
 // Whether the smoothed coupling fields replace the stock PCM ones
 // (smoothing none: stock DPMFoam, bit for bit)

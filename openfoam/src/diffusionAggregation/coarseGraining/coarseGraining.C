@@ -11,6 +11,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "coarseGraining.H"
+#include "dictionaryKeys.H"
 #include "particleCloud.H"
 #include "zeroGradientFvPatchFields.H"
 #include "surfaceInterpolate.H"
@@ -121,6 +122,14 @@ static bool twoWay
             << value << exit(FatalIOError);
     }
     return value == other;
+}
+
+// Refuse a key of the aggregation dictionary nobody reads (a typo)
+static void checkKeys(const dictionary& dict, const wordList& otherKeys)
+{
+    wordList valid(coarseGraining::dictKeys());
+    valid.append(otherKeys);
+    dictionaryKeys::check(dict, valid, dict.name().name());
 }
 
 // Write a field under a temporary folder of its time; returns the pair
@@ -259,13 +268,29 @@ void Foam::coarseGraining::report
 
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
+Foam::wordList Foam::coarseGraining::dictKeys()
+{
+    wordList keys
+    ({
+        "cloud", "cloudFormat", "outputs", "outsideParticles", "cellSearch",
+        "bandwidth", "bandwidthMode", "diameter", "perCellBandwidth",
+        "alphaMin", "packingLimit"
+    });
+    keys.append(seedingModel::dictKeys());
+    keys.append(smoothingModel::dictKeys());
+    return keys;
+}
+
+
 Foam::coarseGraining::coarseGraining
 (
     const fvMesh& mesh,
-    const dictionary& dict
+    const dictionary& dict,
+    const wordList& otherKeys
 )
 :
-    mesh_(mesh),
+    // The keys are checked first, before any is read
+    mesh_((checkKeys(dict, otherKeys), mesh)),
     cloudName_(dict.getOrDefault<word>("cloud", "particles")),
     cloudFormat_(dict.getOrDefault<word>("cloudFormat", "auto")),
     doAlpha_(false),

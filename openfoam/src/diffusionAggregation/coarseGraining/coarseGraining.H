@@ -219,8 +219,18 @@ public:
     // Constructors
 
         //- Construct from the mesh and the aggregation dictionary;
-        //  validates every key
-        coarseGraining(const fvMesh& mesh, const dictionary& dict);
+        //  validates every key: a key that is neither this class's, the
+        //  seeding and smoothing models' nor one of otherKeys (those its
+        //  caller reads, e.g. interpolation) is refused
+        coarseGraining
+        (
+            const fvMesh& mesh,
+            const dictionary& dict,
+            const wordList& otherKeys = wordList()
+        );
+
+        //- The keys this class reads (with the models' dictKeys)
+        static wordList dictKeys();
 
         //- No copy construct
         coarseGraining(const coarseGraining&) = delete;

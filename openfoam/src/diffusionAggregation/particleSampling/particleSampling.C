@@ -17,6 +17,7 @@ License
 #include "OFstream.H"
 #include "OSspecific.H"
 #include "Pstream.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -303,6 +304,12 @@ Foam::particleSampling::particleSampling
         return;
     }
     const dictionary& d = *ptr;
+    dictionaryKeys::check
+    (
+        d,
+        wordList({"fields", "scheme", "smooth"}),
+        "interpolation"
+    );
 
     fields_ = d.get<wordList>("fields");
     scheme_ = d.getOrDefault<word>("scheme", "cell");

@@ -18,6 +18,7 @@ License
 #include "KinematicCloud.H"
 #include "runSummary.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -117,8 +118,27 @@ bool Foam::functionObjects::cloudCoarseGraining::read(const dictionary& dict)
     }
 
     Info<< type() << " " << name() << ":" << nl;
-    aggregator_.reset(new Foam::coarseGraining(mesh_, keys));
+    aggregator_.reset
+    (
+        new Foam::coarseGraining
+        (
+            mesh_,
+            keys,
+            dictionaryKeys::functionObjectKeys()
+        )
+    );
     Info<< endl;
+
+    // The cloud is constructed before the function objects (at the first
+    // time step): a wrong name fails now, not at the first write time
+    const word& cloudName = aggregator_->cloudName();
+    if (!mesh_.foundObject<cloud>(cloudName))
+    {
+        FatalIOErrorInFunction(dict)
+            << "No cloud " << cloudName << " in the registry of "
+            << mesh_.name() << "; clouds: " << mesh_.sortedNames<cloud>()
+            << exit(FatalIOError);
+    }
 
     return true;
 }

@@ -13,6 +13,7 @@ License
 #include "centroid.H"
 #include "volFields.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -35,7 +36,14 @@ Foam::seedingModels::centroid::centroid
 )
 :
     seedingModel(typeName, dict, mesh)
-{}
+{
+    dictionaryKeys::check
+    (
+        coeffs_,
+        wordList(),
+        typeName + "Coeffs"
+    );
+}
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //

@@ -15,6 +15,7 @@ License
 #include "meshTools.H"
 #include "volFields.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -112,6 +113,13 @@ Foam::seedingModels::firstMoment::firstMoment
     nIter_(coeffs_.getOrDefault<label>("nIter", 5)),
     nbrCentres_(mesh.nBoundaryFaces(), Zero)
 {
+    dictionaryKeys::check
+    (
+        coeffs_,
+        wordList({"nIter"}),
+        typeName + "Coeffs"
+    );
+
     if (nIter_ < 1)
     {
         FatalIOErrorInFunction(coeffs_)

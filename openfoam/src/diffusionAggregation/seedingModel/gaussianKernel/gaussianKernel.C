@@ -15,6 +15,7 @@ License
 #include "DynamicList.H"
 #include "volFields.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -41,6 +42,13 @@ Foam::seedingModels::gaussianKernel::gaussianKernel
     cutOff_(coeffs_.getOrDefault<scalar>("cutOff", 3)),
     normalise_(coeffs_.getOrDefault<bool>("normalise", true))
 {
+    dictionaryKeys::check
+    (
+        coeffs_,
+        wordList({"cutOff", "normalise", "bandwidth"}),
+        typeName + "Coeffs"
+    );
+
     if (coeffs_.found("bandwidth"))
     {
         b_ = coeffs_.get<scalar>("bandwidth");

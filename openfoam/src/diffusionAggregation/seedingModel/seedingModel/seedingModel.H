@@ -99,6 +99,10 @@ public:
             const fvMesh& mesh
         );
 
+        //- The keys the seeding models read from the aggregation
+        //  dictionary: seeding and <model>Coeffs of every model
+        static wordList dictKeys();
+
 
     //- Destructor
     virtual ~seedingModel() = default;

@@ -41,4 +41,15 @@ Foam::autoPtr<Foam::seedingModel> Foam::seedingModel::New
 }
 
 
+Foam::wordList Foam::seedingModel::dictKeys()
+{
+    wordList keys({"seeding"});
+    for (const word& model : dictionaryConstructorTablePtr_->sortedToc())
+    {
+        keys.append(model + "Coeffs");
+    }
+    return keys;
+}
+
+
 // ************************************************************************* //

@@ -12,6 +12,7 @@ License
 
 #include "automatic.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -82,6 +83,13 @@ Foam::smoothingModels::automatic::automatic
     reason_(),
     aUsed_(0)
 {
+    dictionaryKeys::check
+    (
+        coeffs_,
+        wordList({"tolerance", "maxStages"}),
+        typeName + "Coeffs"
+    );
+
     const scalar tol = coeffs_.getOrDefault<scalar>("tolerance", 1e-3);
     if (!(tol > 0 && tol < 0.5))
     {

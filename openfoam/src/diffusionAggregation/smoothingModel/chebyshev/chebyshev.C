@@ -12,6 +12,7 @@ License
 
 #include "chebyshev.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -43,6 +44,13 @@ Foam::smoothingModels::chebyshev::chebyshev
     aUsed_(0),
     limited_(0)
 {
+    dictionaryKeys::check
+    (
+        coeffs_,
+        wordList({"tolerance", "maxStages", "limit", "stencil"}),
+        typeName + "Coeffs"
+    );
+
     if (!(tolerance_ > 0 && tolerance_ < 0.5))
     {
         FatalIOErrorInFunction(coeffs_)

@@ -12,6 +12,7 @@ License
 
 #include "crankNicolson.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -35,7 +36,14 @@ Foam::smoothingModels::crankNicolson::crankNicolson
 :
     smoothingModel(typeName, dict, mesh),
     nSteps_(readSteps(8, 1, false))
-{}
+{
+    dictionaryKeys::check
+    (
+        coeffs_,
+        wordList({"nSteps"}),
+        typeName + "Coeffs"
+    );
+}
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //

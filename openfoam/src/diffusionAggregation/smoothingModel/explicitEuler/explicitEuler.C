@@ -12,6 +12,7 @@ License
 
 #include "explicitEuler.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -40,6 +41,13 @@ Foam::smoothingModels::explicitEuler::explicitEuler
     nStepsUsed_(0),
     warnedFor_(-1)
 {
+    dictionaryKeys::check
+    (
+        coeffs_,
+        wordList({"nSteps", "maxSteps", "stabilityLimit"}),
+        typeName + "Coeffs"
+    );
+
     if (nSteps_ < 0)
     {
         FatalIOErrorInFunction(coeffs_)

@@ -12,6 +12,7 @@ License
 
 #include "none.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -30,7 +31,14 @@ namespace smoothingModels
 Foam::smoothingModels::none::none(const dictionary& dict, const fvMesh& mesh)
 :
     smoothingModel(typeName, dict, mesh)
-{}
+{
+    dictionaryKeys::check
+    (
+        coeffs_,
+        wordList(),
+        typeName + "Coeffs"
+    );
+}
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //

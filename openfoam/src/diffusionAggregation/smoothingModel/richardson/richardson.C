@@ -13,6 +13,7 @@ License
 #include "richardson.H"
 #include "fvmSup.H"
 #include "addToRunTimeSelectionTable.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -37,7 +38,14 @@ Foam::smoothingModels::richardson::richardson
     smoothingModel(typeName, dict, mesh),
     nSteps_(readSteps(6, 2, true)),
     limit_(coeffs_.getOrDefault<bool>("limit", true))
-{}
+{
+    dictionaryKeys::check
+    (
+        coeffs_,
+        wordList({"nSteps", "limit"}),
+        typeName + "Coeffs"
+    );
+}
 
 
 // * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * * //

@@ -16,6 +16,7 @@ License
 #include "snGradScheme.H"
 #include "fvmSup.H"
 #include "IStringStream.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -71,6 +72,12 @@ Foam::smoothingModel::smoothingModel
 {
     if (dict.found("solver"))
     {
+        dictionaryKeys::check
+        (
+            dict.subDict("solver"),
+            dictionaryKeys::linearSolverKeys(),
+            "solver"
+        );
         solverDict_.merge(dict.subDict("solver"));
     }
 

@@ -276,6 +276,10 @@ public:
             const fvMesh& mesh
         );
 
+        //- The keys the smoothing models read from the aggregation
+        //  dictionary: smoothing, laplacian, log, reuseMatrix, solver and <model>Coeffs of every model
+        static wordList dictKeys();
+
 
     //- Destructor
     virtual ~smoothingModel() = default;

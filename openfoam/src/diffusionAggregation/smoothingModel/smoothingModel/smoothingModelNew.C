@@ -44,4 +44,15 @@ Foam::autoPtr<Foam::smoothingModel> Foam::smoothingModel::New
 }
 
 
+Foam::wordList Foam::smoothingModel::dictKeys()
+{
+    wordList keys({"smoothing", "laplacian", "log", "reuseMatrix", "solver"});
+    for (const word& model : dictionaryConstructorTablePtr_->sortedToc())
+    {
+        keys.append(model + "Coeffs");
+    }
+    return keys;
+}
+
+
 // ************************************************************************* //
