@@ -73,6 +73,67 @@ def cloud_path(case: PathLike, time: str = "0", cloud: str = DEFAULT_CLOUD) -> P
     return Path(case) / str(time) / "lagrangian" / cloud
 
 
+def cloud_times(case: PathLike, cloud: str = DEFAULT_CLOUD) -> list[str]:
+    """The time folders of ``case`` that hold ``cloud`` (files ``x`` and ``d``, or an OpenFOAM
+    cloud's ``positions``/``coordinates``), in time order."""
+    case = Path(case)
+    found = []
+    for folder in case.iterdir() if case.is_dir() else ():
+        try:
+            value = float(folder.name)
+        except ValueError:
+            continue
+        where = folder / "lagrangian" / cloud
+        if ((where / "x").is_file() and (where / "d").is_file()) or any(
+            (where / name).is_file() for name in ("positions", "coordinates")
+        ):
+            found.append((value, folder.name))
+    return [name for _, name in sorted(found)]
+
+
+def case_fields(case: PathLike, time: str) -> list[str]:
+    """Names of the field files in ``<case>/<time>/`` (sorted)."""
+    folder = Path(case) / str(time)
+    if not folder.is_dir():
+        return []
+    return sorted(p.name for p in folder.iterdir() if p.is_file() and not p.name.startswith("."))
+
+
+def latest_time(case: PathLike, cloud: str = DEFAULT_CLOUD, field: str | None = None) -> str:
+    """The latest time folder of ``case`` with ``cloud`` (and, if given, the field ``field``).
+
+    Raises
+    ------
+    ReadError
+        If no time has the cloud (the message names the case's time folders), or none with the
+        cloud has the field (it lists the fields of the latest one).
+    """
+    times = cloud_times(case, cloud)
+    if not times:
+        numeric = []
+        for p in Path(case).iterdir() if Path(case).is_dir() else ():
+            try:
+                float(p.name)
+                numeric.append(p.name)
+            except ValueError:
+                pass
+        raise ReadError(
+            case,
+            f"no time folder holds the cloud {cloud!r} (<time>/lagrangian/{cloud}/x and d); "
+            f"time folders: {' '.join(sorted(numeric, key=float)) or 'none'}",
+        )
+    if field is None:
+        return times[-1]
+    with_field = [t for t in times if (Path(case) / t / field).is_file()]
+    if not with_field:
+        raise ReadError(
+            Path(case) / times[-1],
+            f"no field {field} at any time with the cloud {cloud!r} (not aggregated yet: diffagg run; or misspelled?); "
+            f"fields at {times[-1]}: {' '.join(case_fields(case, times[-1])) or 'none'}",
+        )
+    return with_field[-1]
+
+
 def _vectors(name: str, values: npt.ArrayLike, n: int | None) -> npt.NDArray[np.float64]:
     try:
         arr = np.asarray(values, dtype=np.float64)

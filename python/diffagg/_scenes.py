@@ -215,7 +215,9 @@ def _gmsh_to_foam(case: Path, build: object, types: Mapping[str, str], check: bo
         gmsh.write(str(msh))
     finally:
         gmsh.finalize()
-    run_application(case, "gmshToFoam", [str(msh)])
+    # gmshToFoam runs inside the case: name the file from there (a relative case path
+    # would otherwise be taken relative to the case itself)
+    run_application(case, "gmshToFoam", [msh.name])
     _set_patch_types(case, types)
     if check:
         check_mesh(case)
@@ -280,6 +282,7 @@ def tet_mesh(
     lengths: Vec3 = (1.0, 1.0, 1.0),
     cell_size: float = 0.1,
     check: bool = True,
+    origin: Vec3 = (0.0, 0.0, 0.0),
 ) -> Path:
     """A 3D tetrahedral mesh of a box (gmsh), one ``walls`` patch (``wall``).
 
@@ -288,11 +291,13 @@ def tet_mesh(
     case
         The case folder.
     lengths
-        Box size (m), lowest corner at the origin.
+        Box size (m).
     cell_size
         Target tetrahedron edge length (m).
     check
         Run :func:`check_mesh` afterwards.
+    origin
+        Lowest corner (m).
 
     Returns
     -------
@@ -302,7 +307,9 @@ def tet_mesh(
 
     def build(gmsh: object) -> None:
         occ = gmsh.model.occ  # type: ignore[attr-defined]
-        box = occ.addBox(0.0, 0.0, 0.0, *(float(v) for v in lengths))
+        if len(lengths) != 3 or min(lengths) <= 0:
+            raise ConfigError(f"tet_mesh: lengths must be three positive sizes, got {lengths}")
+        box = occ.addBox(*(float(v) for v in origin), *(float(v) for v in lengths))
         occ.synchronize()
         model = gmsh.model  # type: ignore[attr-defined]
         model.addPhysicalGroup(2, [tag for _, tag in model.getEntities(2)], name="walls")
@@ -881,8 +888,8 @@ def make_scene(
     case: PathLike,
     mesh: str = "box",
     cloud: str = "random",
-    cells: int = 10,
-    length: float = 0.01,
+    cells: int | Sequence[int] = 10,
+    length: float | Sequence[float] = 0.01,
     d: float | None = None,
     fraction: float = 0.1,
     per_cell: int | Sequence[int] = 1,
@@ -892,6 +899,7 @@ def make_scene(
     force: VectorFunction | npt.ArrayLike | None | str = "default",
     bandwidth: float = 3.0,
     check: bool = True,
+    patches: Patches = "wall",
     **aggregate: Any,
 ) -> Scene:
     """Make a case ready for ``diffusionAggregate``: a mesh, a cloud, and the dictionaries.
@@ -905,9 +913,11 @@ def make_scene(
     cloud
         A key of :data:`CLOUDS`.
     cells
-        Cells per direction (the gmsh meshes use ``length / cells`` as cell size).
+        Cells per direction, or three counts (``box``, ``cyclic``, ``tet``); the gmsh meshes use
+        the smallest ``length / cells`` as cell size.
     length
-        Side of the (cubic, square, or 1D) domain (m); thin directions are one cell thick.
+        Side of the (cubic, square, or 1D) domain (m), or three lengths (``box``, ``cyclic``,
+        ``tet``); thin directions are one cell thick.
     d
         Particle diameter (m); default one cell size (2.5 for ``large``, the median for
         ``polydisperse``).
@@ -926,6 +936,8 @@ def make_scene(
         ``bandwidth`` (relative) of the ``diffusionAggregateDict``.
     check
         Run ``checkMesh`` (raises :class:`diffagg.FoamError` if the mesh fails).
+    patches
+        ``box``: ``"wall"`` or ``"cyclic"``, or one per axis (e.g. ``("wall", "wall", "cyclic")``).
     **aggregate
         Further ``diffusionAggregateDict`` entries.
 
@@ -938,16 +950,30 @@ def make_scene(
         raise ConfigError(f"unknown mesh kind {mesh!r} (one of: {', '.join(MESHES)})")
     if cloud not in CLOUDS:
         raise ConfigError(f"unknown cloud kind {cloud!r} (one of: {', '.join(CLOUDS)})")
-    if cells < 1 or length <= 0:
+    counts = [int(c) for c in np.broadcast_to(np.asarray(cells), 3)] if np.ndim(cells) < 2 else []
+    sizes = [float(v) for v in np.broadcast_to(np.asarray(length, dtype=float), 3)]
+    if np.size(cells) not in (1, 3) or np.size(length) not in (1, 3):
+        raise ConfigError(
+            f"make_scene: cells and length are one value or three ({cells}, {length})"
+        )
+    if min(counts) < 1 or min(sizes) <= 0:
         raise ConfigError(f"make_scene: cells must be >= 1 and length > 0 ({cells}, {length})")
+    per_axis = len(set(counts)) > 1 or len(set(sizes)) > 1
+    if per_axis and mesh not in ("box", "cyclic", "tet"):
+        raise ConfigError(
+            f"make_scene: per-axis cells and lengths are for the box, cyclic and tet meshes, "
+            f"not {mesh!r}"
+        )
+    if patches != "wall" and mesh != "box":
+        raise ConfigError(f"make_scene: patches are chosen for the box mesh, not {mesh!r}")
     case = Path(case)
-    dx = length / cells
-    counts = [cells, cells, cells]
-    sizes = [length, length, length]
+    dx = min(s / c for s, c in zip(sizes, counts))
+    length = max(sizes)
+    cells = counts[0]
     wall = "zMin"
     structured = mesh in ("box", "graded", "cyclic", "2d", "1d")
     if mesh == "box":
-        box_mesh(case, counts, sizes, check=check)
+        box_mesh(case, counts, sizes, patches=patches, check=check)
     elif mesh == "graded":
         ratio = grading_for_aspect(cells, length, dx, aspect)
         box_mesh(case, counts, sizes, grading=(1.0, 1.0, ratio), check=check)

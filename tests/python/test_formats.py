@@ -30,7 +30,7 @@ def _table(path: Path, step_index: int) -> np.ndarray:
 
 
 def test_liggghts_dump_columns_by_name() -> None:
-    snaps = diffagg.read_dem(DUMP)
+    snaps = diffagg.read_dem(DUMP, forces=("fx", "fy", "fz"))
     assert [s.step for s in snaps] == [0, 100, 200, 300]
     assert all(s.time is None for s in snaps)
     assert [s.time_name for s in snaps] == ["0", "100", "200", "300"]
@@ -42,6 +42,30 @@ def test_liggghts_dump_columns_by_name() -> None:
     np.testing.assert_array_equal(snap.forces, table[:, 8:11])
     np.testing.assert_array_equal(snap.diameters, 2 * table[:, 11])
     assert len(snap) == 216 and snap.source == DUMP
+
+
+def test_dump_force_columns_are_read_only_when_named(tmp_path: Path) -> None:
+    """fx fy fz are LAMMPS' total force on an atom, not the fluid's: not F unless named."""
+    (plain,) = diffagg.read_dem(DUMP)[:1]
+    assert plain.forces is None
+    assert plain.columns["forces"].startswith("not read (fx fy fz are LAMMPS' total force")
+    assert plain.columns["diameters"] == "2 * radius"
+    assert plain.columns["positions"] == "x y z"
+    # a fix's columns, in an order of the dump's own
+    path = tmp_path / "drag.dump"
+    path.write_text(
+        "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n"
+        "0 1\n0 1\n0 1\nITEM: ATOMS f_drag[3] radius z id fx f_drag[1] y x fy f_drag[2] fz\n"
+        "3.0 0.1 0.5 1 9 1.0 0.4 0.3 9 2.0 9\n"
+        "6.0 0.2 0.6 2 9 4.0 0.5 0.2 9 5.0 9\n"
+    )
+    (snap,) = diffagg.read_dem(path, forces=("f_drag[1]", "f_drag[2]", "f_drag[3]"))
+    np.testing.assert_array_equal(snap.forces, [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    np.testing.assert_array_equal(snap.positions, [[0.3, 0.4, 0.5], [0.2, 0.5, 0.6]])
+    np.testing.assert_array_equal(snap.diameters, [0.2, 0.4])
+    assert snap.columns["forces"] == "f_drag[1] f_drag[2] f_drag[3] (named as the fluid force)"
+    with pytest.raises(ReadError, match=r"missing column\(s\) f_dragg\[1\]"):
+        diffagg.read_dem(path, forces=("f_dragg[1]", "f_drag[2]", "f_drag[3]"))
 
 
 def test_liggghts_dt_gives_times() -> None:

@@ -17,6 +17,8 @@ from diffagg import ConfigError, ReadError
 
 DATA = Path(__file__).parent / "data"
 DUMP = DATA / "liggghts" / "dump.settle"
+#: the sample is a settling run: its fx fy fz stand in for a fluid force here
+FORCES = ("fx", "fy", "fz")
 GOLDSCHMIDT = Path("/usr/share/doc/openfoam-examples/examples/lagrangian/DPMFoam/Goldschmidt")
 NPROCS = [1, 2]
 
@@ -49,9 +51,9 @@ def _listing(case: Path) -> set[str]:
 @pytest.mark.parametrize("nprocs", NPROCS)
 def test_liggghts_dump_imports_and_conserves(tmp_path: Path, nprocs: int) -> None:
     case = _settle_box(tmp_path / "box")
-    written = diffagg.import_dem(DUMP, case, dt=1e-5)
+    written = diffagg.import_dem(DUMP, case, dt=1e-5, forces=FORCES)
     assert [p.parent.parent.name for p in written] == ["0", "0.001", "0.002", "0.003"]
-    snaps = diffagg.read_dem(DUMP)
+    snaps = diffagg.read_dem(DUMP, forces=FORCES)
     summary = diffagg.run_aggregate(case, nprocs=nprocs)
     assert summary["particles"]["located"] == 216
     for folder, snap in zip(written, snaps):
@@ -69,10 +71,10 @@ def test_liggghts_dump_imports_and_conserves(tmp_path: Path, nprocs: int) -> Non
 
 def test_series_of_files_by_pattern(tmp_path: Path) -> None:
     case = _settle_box(tmp_path / "box")
-    snaps = diffagg.read_dem(DUMP)
+    snaps = diffagg.read_dem(DUMP, forces=FORCES)
     for snap in snaps:
         diffagg.write_dem(tmp_path / f"dump.{snap.step}.liggghts", snap)
-    written = diffagg.import_dem(str(tmp_path / "dump.*.liggghts"), case)
+    written = diffagg.import_dem(str(tmp_path / "dump.*.liggghts"), case, forces=FORCES)
     assert [p.parent.parent.name for p in written] == ["0", "100", "200", "300"]
     cloud = diffagg.read_cloud(case, "300")
     np.testing.assert_array_equal(cloud.positions, snaps[3].positions)

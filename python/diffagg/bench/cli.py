@@ -23,7 +23,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--out",
         type=Path,
         default=None,
-        help="folder of benchmarks.md (default: docs/ of the source tree)",
+        help="folder of benchmarks.md and the figure (default ./diffagg-bench)",
     )
     parser.add_argument(
         "--work", type=Path, default=None, help="scratch folder (kept; scenes are reused)"
@@ -36,6 +36,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--tet-cells", type=float, default=1e6, help="cells of the tet scene (full set)"
     )
     parser.add_argument("--no-docs", action="store_true", help="print only; write no docs")
+    parser.add_argument(
+        "--docs", action="store_true", help="regenerate the checkout's docs/ (developers)"
+    )
     parser.add_argument(
         "--report-only",
         action="store_true",
@@ -72,7 +75,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     print()
     print(targets_table(result["targets"]))
     if not args.no_docs:
-        out = args.out or Path(__file__).resolve().parents[3] / "docs"
+        if args.docs and args.out is not None:
+            parser.error("--docs writes the checkout's docs/: give --docs or --out, not both")
+        docs = Path(__file__).resolve().parents[3] / "docs"
+        out = docs if args.docs else (args.out or Path("diffagg-bench"))
         command = "python3 -m diffagg.bench" + (" --quick" if result["quick"] else "")
         path = write_docs(result, out, command)
         print(f"\nwrote {path} and {out / 'benchmarks-pareto.png'}")

@@ -45,6 +45,9 @@ class Snapshot(Cloud):
         ``(N,)`` host cells, when the source is a cloud an OpenFOAM solver tracked on a mesh.
     mesh_case
         The case whose ``constant/polyMesh`` those cells refer to.
+    columns
+        What was read from where, e.g. ``{"diameters": "2 * radius", "forces": "(not read)"}``
+        (readers that know it; printed by ``diffagg import``).
     """
 
     ids: npt.NDArray[np.int64] | None = None
@@ -53,6 +56,7 @@ class Snapshot(Cloud):
     source: Path | None = None
     cells: npt.NDArray[np.int64] | None = None
     mesh_case: Path | None = None
+    columns: dict[str, str] | None = None
 
     @property
     def time_name(self) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import glob
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, Union
 
@@ -69,6 +69,7 @@ def import_dem(
     progress: bool | None = None,
     cells: bool | None = None,
     nprocs: int = 1,
+    report: Callable[[Path, dict[str, str]], None] | None = None,
     **options: Any,
 ) -> list[Path]:
     """Import DEM particle data into a case: one cloud time folder per snapshot.
@@ -107,6 +108,9 @@ def import_dem(
     nprocs
         Write decomposed clouds, one part per rank of the case's decomposition (see
         :func:`diffagg.write_cloud`); run ``decomposePar`` for ``nprocs`` ranks first.
+    report
+        Called once per source file with what its reader took from which column (for the
+        readers that say it, e.g. ``{"forces": "not read ..."}``).
     **options
         Passed to the format's reader (``units``, ``dt``, ``diameter``, ``forces``, ``parcels``,
         ``cloud`` of the source ...); for ``openfoam`` sources use ``source_cloud=``.
@@ -136,7 +140,10 @@ def import_dem(
         options["cloud"] = options.pop("source_cloud")
     snapshots: list[Snapshot] = []
     for path in expand_sources(source):
-        snapshots.extend(read(path, format=format, **options))
+        read_here = read(path, format=format, **options)
+        if report is not None and read_here and read_here[0].columns:
+            report(path, read_here[0].columns)
+        snapshots.extend(read_here)
     if time is None:
         names = [s.time_name for s in snapshots]
     elif isinstance(time, (str, float, int)):

@@ -9,8 +9,11 @@ positions      ``x y z``, ``xu yu zu`` (unwrapped), ``xs ys zs`` / ``xsu ysu zsu
                the box, orthogonal or triclinic)
 diameters      ``diameter``, or ``radius`` (doubled); or a constant ``diameter=`` argument
 velocities     ``vx vy vz`` (optional)
-forces         ``fx fy fz`` (optional; LIGGGHTS' total force -- pass ``forces=`` other column
-               names, e.g. a CFDEM drag fix ``f_dragforce[1] f_dragforce[2] f_dragforce[3]``)
+forces         only the three columns named by ``forces=`` (the fluid's force on each
+               particle, e.g. a CFDEM drag fix ``f_dragforce[1] f_dragforce[2] f_dragforce[3]``).
+               A dump's ``fx fy fz`` are LAMMPS' total force on the atom (contacts, gravity,
+               every fix), not the fluid's, so they are not read unless named:
+               ``forces=("fx", "fy", "fz")``
 ids            ``id`` (optional)
 =============  ==========================================================================
 
@@ -23,6 +26,7 @@ undefined (its time folder is then named by the step number).
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import re
 from collections.abc import Sequence
@@ -143,15 +147,30 @@ def _snapshot(
             f"{where}: missing column radius or diameter (the dump has: {' '.join(names)}); "
             "pass diameter= for equal spheres",
         )
+    columns = {
+        "positions": " ".join(kind) + (" (scaled by the box)" if kind[0].startswith("xs") else ""),
+        "diameters": "diameter"
+        if "diameter" in names
+        else ("2 * radius" if "radius" in names else f"constant {diameter}"),
+    }
     vel = None
     if "vx" in names:
         vel = table[:, _columns(path, where, names, ("vx", "vy", "vz"))] * scale["velocity"]
+        columns["velocities"] = "vx vy vz"
     frc = None
-    force_cols = tuple(forces) if forces is not None else ("fx", "fy", "fz")
-    if forces is not None or "fx" in names:
+    if forces is not None:
+        force_cols = tuple(forces)
         if len(force_cols) != 3:
             raise ReadError(path, f"forces= needs three column names, got {force_cols}")
         frc = table[:, _columns(path, where, names, force_cols)] * scale["force"]
+        columns["forces"] = " ".join(force_cols) + " (named as the fluid force)"
+    else:
+        columns["forces"] = "not read" + (
+            " (fx fy fz are LAMMPS' total force, not the fluid's: name the fluid-force "
+            "columns to read them)"
+            if "fx" in names
+            else ""
+        )
     ids = table[:, names.index("id")].astype(np.int64) if "id" in names else None
     time = None
     if dt is not None:
@@ -161,7 +180,10 @@ def _snapshot(
             time = float(items["TIME"][1].split()[0]) * scale["time"]
         except (IndexError, ValueError):
             raise ReadError(path, f"{where}: invalid ITEM: TIME") from None
-    return make_snapshot(path, pos, d, vel, frc, ids, time, step, where)
+    if ids is not None:
+        columns["ids"] = "id"
+    snap = make_snapshot(path, pos, d, vel, frc, ids, time, step, where)
+    return dataclasses.replace(snap, columns=columns)
 
 
 def read(
@@ -185,7 +207,8 @@ def read(
     diameter
         Diameter (m) of all particles when the dump has no ``radius``/``diameter`` column.
     forces
-        Three column names to read as the fluid force instead of ``fx fy fz``.
+        Three column names to read as the fluid force on the particles (none is read
+        without them: a dump's ``fx fy fz`` are the total force).
 
     Returns
     -------
