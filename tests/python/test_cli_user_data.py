@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import diffagg
+import diffagg.cli
 
 LENGTHS = (0.012, 0.03, 0.006)
 CELLS = (6, 15, 3)
@@ -250,3 +251,39 @@ def test_scene_box_per_axis(tmp_path: Path) -> None:
     np.testing.assert_allclose(points.max(axis=0) - points.min(axis=0), [1, 2, 0.5])
     wrong = diffagg_cli(tmp_path, "mesh", "w", "--cells", "2", "3", ok=False)
     assert "--cells takes one value or three" in wrong.stderr
+
+
+def test_bench_writes_into_the_current_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``diffagg bench`` writes ./diffagg-bench, not the checkout's docs/ (only with --docs);
+    the measuring itself is replaced here (the benchmark takes minutes: cases/ and docs/)."""
+    from diffagg.bench import cli as bench_cli
+
+    written: list[Path] = []
+    monkeypatch.setenv("DIFFAGG_BENCH_CHILD", "1")
+    monkeypatch.setattr(
+        bench_cli, "run", lambda args: {"rows": [], "targets": [], "quick": True, "work": "w"}
+    )
+    monkeypatch.setattr(bench_cli, "markdown_table", lambda rows: "")
+    monkeypatch.setattr(bench_cli, "targets_table", lambda targets: "")
+    monkeypatch.setattr(
+        bench_cli, "write_docs", lambda result, out, command: written.append(out) or out / "b.md"
+    )
+    monkeypatch.chdir(tmp_path)
+    assert diffagg.cli.main(["bench", "--quick", "--work", "w"]) == 0
+    assert written == [Path("diffagg-bench")]
+    assert diffagg.cli.main(["bench", "--quick", "--work", "w", "--out", "mine"]) == 0
+    assert written[-1] == Path("mine")
+    assert diffagg.cli.main(["bench", "--quick", "--work", "w", "--docs"]) == 0
+    assert written[-1] == Path(bench_cli.__file__).resolve().parents[3] / "docs"
+    with pytest.raises(SystemExit):
+        diffagg.cli.main(["bench", "--docs", "--out", "x"])
+
+
+def test_gmsh_meshes_with_a_relative_case(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """gmshToFoam runs inside the case: a relative case path once named the wrong file."""
+    monkeypatch.chdir(tmp_path)
+    diffagg.tet_mesh("rel/tet", (1.0, 2.0, 1.0), 0.5)
+    diffagg.triangle_prism_mesh("rel/tri", (1.0, 1.0), 0.5)
+    assert diffagg.mesh_cell_count("rel/tet") > 10 and diffagg.mesh_cell_count("rel/tri") > 4

@@ -59,6 +59,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         cmd = [sys.executable, "-m", "diffagg.bench", *(argv if argv is not None else sys.argv[1:])]
         return subprocess.call(cmd, env=env)
+    if args.docs and args.out is not None:
+        parser.error("--docs writes the checkout's docs/: give --docs or --out, not both")
     keep = args.work is not None
     if args.report_only and not keep:
         parser.error("--report-only needs --work (the folder of the run to report)")
@@ -75,8 +77,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     print()
     print(targets_table(result["targets"]))
     if not args.no_docs:
-        if args.docs and args.out is not None:
-            parser.error("--docs writes the checkout's docs/: give --docs or --out, not both")
         docs = Path(__file__).resolve().parents[3] / "docs"
         out = docs if args.docs else (args.out or Path("diffagg-bench"))
         command = "python3 -m diffagg.bench" + (" --quick" if result["quick"] else "")
