@@ -74,7 +74,7 @@ _SEEDING = ("centroid", "firstMoment", "gaussianKernel")
 
 #: what each key of the dictionary means (the text ``diffagg init`` writes above it)
 MEANINGS: dict[str, str] = {
-    "cloud": "cloud name: <time>/lagrangian/<cloud>/ (default particles)",
+    "cloud": "cloud name: <time>/lagrangian/<cloud>/",
     "cloudFormat": "auto | x (diffagg's x, d, U, f files) | openfoam (a solver's cloud: host cells, nParticle); auto: x if there is one, else openfoam",
     "outputs": "fields to write, any of (alpha U F); default alpha, and U, F when the cloud has U, f",
     "outsideParticles": "error | drop: a particle outside the mesh is an error, or left out",
@@ -203,7 +203,7 @@ class AggregateSettings:
         for key, value in self.DEFAULTS.items():
             if getattr(out, key) is None:
                 setattr(out, key, value)
-        if out.solver is None:
+        if out.solver is None and out.smoothing != "auto":  # auto's fallback: its own 1e-6
             out.solver = dict(DEFAULT_SOLVER)
         out.coeffs = dict(out.coeffs)
         for model in (out.seeding, out.smoothing):
@@ -248,11 +248,18 @@ class AggregateSettings:
                 default = self.DEFAULTS.get(key)
                 suffix = "" if default is None else f" [default {_show(default)}]"
                 head = f"// {key}: {meaning[key]}{suffix}"
-            blocks.append(head + "\n" + format_entries({key: value}))
-        for key in ("outputs", "interpolation"):
+            blocks.append(_wrap(head) + "\n" + format_entries({key: value}))
+        for key in ("outputs", "solver", "interpolation"):
             if key not in entries:
-                blocks.append(f"// {key}: {meaning[key]}\n// {key} ...;\n")
+                blocks.append(_wrap(f"// {key}: {meaning[key]}") + f"\n// {key} ...;\n")
         return "\n".join(blocks)
+
+
+def _wrap(comment: str) -> str:
+    """A ``//`` comment wrapped at 95 characters."""
+    import textwrap
+
+    return "\n".join(textwrap.wrap(comment, 95, subsequent_indent="//     "))
 
 
 def _show(value: Entry) -> str:

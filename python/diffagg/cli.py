@@ -106,7 +106,10 @@ def _run(args: argparse.Namespace) -> int:
             f"{settings.seeding}, cloud {settings.cloud}); edit it to change them",
             file=sys.stderr,
         )
-    elif any(getattr(args, k, None) is not None for k in ("bandwidth", "smoothing", "seeding")):
+    elif any(
+        getattr(args, k, None) is not None
+        for k in ("bandwidth", "bandwidthMode", "smoothing", "seeding")
+    ):
         raise ConfigError(
             f"{path} exists: --bandwidth/--smoothing/--seeding only choose the defaults of a new "
             "one (edit it, or diffagg init --force)"
@@ -122,7 +125,8 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _build_demo(case: Path, cells: int, seed: int) -> Cloud:
-    """A box of cells^3 wall-bounded cells, dx = d_p, random particles at ~30 % solid fraction."""
+    """A box of cells^3 wall-bounded cells, dx = d_p, random particles at ~30 % solid fraction,
+    the dictionary's defaults."""
     d = 1e-3
     length = cells * d
     box_mesh(case, (cells,) * 3, (length,) * 3, patches="wall")
@@ -133,26 +137,8 @@ def _build_demo(case: Path, cells: int, seed: int) -> Cloud:
     positions, diameters = random_cloud(n, ((0, 0, 0), (length,) * 3), d, seed=seed)
     rng = np.random.default_rng(seed + 1)
     write_cloud(case, positions, diameters, rng.normal(0, 0.1, (n, 3)), rng.normal(0, 1e-6, (n, 3)))
-    write_aggregate_dict(
-        case,
-        cloud="particles",
-        outputs=["alpha", "U", "F"],
-        outsideParticles="error",
-        bandwidth=6,
-        bandwidthMode="relative",
-        diameter="mean",
-        smoothing="implicitEuler",
-        implicitEulerCoeffs={"nSteps": 8},
-        laplacian='"Gauss linear uncorrected"',
-        solver={
-            "solver": "PCG",
-            "preconditioner": "DIC",
-            "tolerance": 1e-12,
-            "relTol": 0,
-            "maxIter": 1000,
-        },
-        alphaMin=1e-12,
-    )
+    # every key at its default (bandwidth 6 d_p, smoothing auto), as diffagg run writes them
+    write_aggregate_dict(case, AggregateSettings(outputs=["alpha", "U", "F"]).full(), comments=True)
     return read_cloud(case)
 
 
@@ -357,7 +343,8 @@ def _check(args: argparse.Namespace) -> int:
         result = check_mesh_quality(args.case)
         print(result)
         failed |= not result.passed
-    time = args.time or _latest(args.case, args.cloud)
+    # with --np N the check runs the utility itself: the cloud is enough
+    time = args.time or _latest(args.case, args.cloud, with_field=args.np == 1)
     if args.np > 1:
         results = check_serial_parallel(args.case, args.np, time, tolerance=args.uniformity)
         print(format_results(results, details=args.details))
@@ -436,14 +423,18 @@ def _dict_cloud(case: Path) -> str:
     return _case_cloud(case) or "particles"
 
 
-def _latest(case: Path, cloud: str | None, field: str | None = None) -> str:
-    """The latest time with the cloud and the field (its alpha by default); said on stderr."""
+def _latest(
+    case: Path, cloud: str | None, field: str | None = None, with_field: bool = True
+) -> str:
+    """The latest time with the cloud and the field (its alpha by default; without
+    ``with_field`` the cloud only); said on stderr."""
     name = cloud or _dict_cloud(case)
-    field = field or f"alpha.{name}"
+    field = (field or f"alpha.{name}") if with_field else None
     time = latest_time(case, name, field)
     others = [t for t in cloud_times(case, name) if t != time]
     print(
-        f"time {time} (the latest with the cloud {name} and {field}"
+        f"time {time} (the latest with the cloud {name}"
+        + (f" and {field}" if field else "")
         + (f"; others: {' '.join(others)}; --time to choose)" if others else ")"),
         file=sys.stderr,
     )
@@ -646,7 +637,8 @@ def _parser() -> argparse.ArgumentParser:
     demo = sub.add_parser(
         "demo",
         help="build the built-in scene, run serial and parallel, check",
-        description="Build a 24^3 box with walls and random particles, run serial and parallel, "
+        description="Build a 24^3 box with walls and random particles, write the default "
+        "diffusionAggregateDict (bandwidth 6 d_p, smoothing auto), run serial and parallel, "
         "check conservation from both sides and serial = parallel.",
     )
     demo.add_argument("folder", type=Path, help="folder to build the demo case in")

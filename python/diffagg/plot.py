@@ -251,7 +251,13 @@ def _draw_slice(
     ax.set_ylabel(f"{'xyz'[axes[1]]} ({unit})")
     bar_axes = make_axes_locatable(ax).append_axes("right", size="4%", pad=0.1)
     bar = figure.colorbar(collection, cax=bar_axes)
-    bar.formatter.set_powerlimits((-3, 4))
+    top = max(abs(lo), abs(hi))
+    power = int(np.floor(np.log10(top))) if top > 0 else 0
+    if power < -2 or power > 3:  # the scale goes into the unit, not over the title
+        from matplotlib.ticker import FuncFormatter
+
+        bar.formatter = FuncFormatter(lambda v, _: f"{v / 10.0**power:g}")
+        label = label.replace("(", f"(1e{power} ", 1) if "(" in label else f"{label} (1e{power})"
     bar.update_ticks()
     bar.set_label(label)
 

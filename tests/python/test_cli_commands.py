@@ -11,7 +11,7 @@ import diffagg
 from diffagg.cli import main
 
 DATA = Path(__file__).parent / "data"
-COMMANDS = ["scene", "import", "run", "check", "plot", "demo"]
+COMMANDS = ["mesh", "scene", "import", "init", "run", "check", "plot", "demo", "bench"]
 
 
 @pytest.mark.parametrize("command", COMMANDS)
