@@ -289,3 +289,15 @@ def test_register_a_new_format(tmp_path: Path) -> None:
     (tmp_path / "p.xyzd").write_text("0.1 0.2 0.3 0.01\n")
     (snap,) = diffagg.read_dem(tmp_path / "p.xyzd")
     np.testing.assert_array_equal(snap.diameters, [0.01])
+
+
+def test_csv_says_which_column_gave_what(tmp_path: Path) -> None:
+    path = tmp_path / "p.csv"
+    path.write_text("id, x [mm], y [mm], z [mm], r [mm]\n1, 1, 2, 3, 0.5\n")
+    (snap,) = diffagg.read_dem(path)
+    assert snap.columns == {
+        "positions": "x [mm] y [mm] z [mm]",
+        "ids": "id",
+        "diameters": "2 * r [mm]",
+        "forces": "none (no fx fy fz columns)",
+    }

@@ -9,7 +9,8 @@ quantity       columns                                      units
 positions      ``x y z``                                    m, cm, mm, um, nm (default m)
 diameters      ``d`` / ``diameter``, or ``r`` / ``radius``  as positions
 velocities     ``vx vy vz`` or ``u v w`` / ``ux uy uz``     m/s, cm/s, mm/s (default m/s)
-forces         ``fx fy fz``                                 N, mN, uN, nN, dyn (default N)
+forces         ``fx fy fz``: the fluid's force on each      N, mN, uN, nN, dyn (default N)
+               particle (this format's meaning)
 ids            ``id``                                       --
 time           ``time`` / ``t`` (one value for all rows)    s, ms, us (default s)
 =============  ===========================================  =================================
@@ -19,6 +20,7 @@ Any other column is ignored. A unit not in the table is an error (``unknown unit
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import re
 from collections.abc import Sequence
@@ -101,6 +103,7 @@ def read(path: PathLike, delimiter: str = ",") -> list[Snapshot]:
         text = text.replace(delimiter, ",")
     names, header_line = _header(path, text)
     columns: dict[str, dict[int, tuple[int, float]]] = {}
+    raw_names: dict[str, dict[int, str]] = {}
     for index, raw in enumerate(names):
         match = _NAME.match(raw)
         name, unit = (match.group(1).lower(), (match.group(2) or "").lower()) if match else ("", "")
@@ -114,6 +117,7 @@ def read(path: PathLike, delimiter: str = ",") -> list[Snapshot]:
                 f"unknown units {unit!r} of column {raw!r} (known: {', '.join(k for k in table if k)})",
             )
         columns.setdefault(quantity, {})[component] = (index, table[unit] if unit else 1.0)
+        raw_names.setdefault(quantity, {})[component] = raw.strip()
     if len(columns.get("positions", {})) != 3:
         raise ReadError(path, f"missing columns: needs x, y and z (found: {', '.join(names)})")
     if "diameters" not in columns and "radius" not in columns:
@@ -151,17 +155,24 @@ def read(path: PathLike, delimiter: str = ",") -> list[Snapshot]:
         if not np.all(times == times[0, 0]):
             raise ReadError(path, "the time column must hold one value for all rows")
         time = float(times[0, 0])
-    return [
-        make_snapshot(
-            path,
-            positions,  # type: ignore[arg-type]
-            d,
-            take("velocities"),
-            take("forces"),
-            None if ids is None else ids[:, 0],
-            time,
-        )
-    ]
+    snap = make_snapshot(
+        path,
+        positions,  # type: ignore[arg-type]
+        d,
+        take("velocities"),
+        take("forces"),
+        None if ids is None else ids[:, 0],
+        time,
+    )
+    report = {
+        quantity: " ".join(name for _, name in sorted(raw_names[quantity].items()))
+        for quantity in ("positions", "diameters", "velocities", "forces", "ids", "time")
+        if quantity in raw_names
+    }
+    if "radius" in raw_names:
+        report["diameters"] = f"2 * {raw_names['radius'][0]}"
+    report.setdefault("forces", "none (no fx fy fz columns)")
+    return [dataclasses.replace(snap, columns=report)]
 
 
 def write(path: PathLike, snapshots: Snapshot | Sequence[Snapshot]) -> Path:
