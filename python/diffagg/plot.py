@@ -148,14 +148,17 @@ def _cut(grid: Any, normal: str, origin: Sequence[float] | None) -> Any:
     centre = np.asarray(grid.center if origin is None else origin, dtype=np.float64)
     bounds = np.asarray(grid.bounds).reshape(3, 2)
     i = _AXIS[normal]
-    if not bounds[i, 0] <= centre[i] <= bounds[i, 1]:
+    span = bounds[i, 1] - bounds[i, 0]
+    if not bounds[i, 0] - 1e-6 * span <= centre[i] <= bounds[i, 1] + 1e-6 * span:
         raise ConfigError(
             f"slice {normal} = {centre[i]:g} m is outside the mesh ({bounds[i, 0]:g} to "
             f"{bounds[i, 1]:g} m)"
         )
-    # a plane exactly on cell faces would cut them twice: nudge it into the cells
-    span = bounds[i, 1] - bounds[i, 0]
-    centre[i] = min(max(centre[i], bounds[i, 0] + 1e-9 * span), bounds[i, 1] - 1e-9 * span)
+    # a plane exactly on cell faces (the middle of an even count) would cut the cells on both
+    # sides: nudge it by a hair into one layer (and inside the mesh at its ends)
+    centre[i] = min(
+        max(centre[i] + 1e-7 * span, bounds[i, 0] + 1e-7 * span), bounds[i, 1] - 1e-7 * span
+    )
     return grid.slice(normal=normal, origin=centre)
 
 

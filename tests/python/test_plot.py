@@ -67,3 +67,19 @@ def test_pcm_vs_smoothed(case: Path, tmp_path: Path) -> None:
     cloud = diffagg.read_cloud(case)
     assert pcm @ volumes == pytest.approx(cloud.volumes.sum(), rel=1e-13)
     _image(plot.plot_pcm_vs_smoothed(case, path=tmp_path / "c.png", window_size=(600, 300)))
+
+
+def test_slice_position_units_and_limits(case: Path, tmp_path: Path) -> None:
+    out = plot.render_field(case, "U.particles", normal="y", at=0.002, path=tmp_path / "u.png")
+    assert _image(out).shape[0] > 100
+    with pytest.raises(diffagg.ConfigError, match=r"slice z = 1 m is outside the mesh"):
+        plot.render_field(case, at=1.0, path=tmp_path / "x.png")
+    assert not (tmp_path / "x.png").exists()
+    assert plot.field_unit(case, "0", "U.particles") == "m/s"
+    assert plot.field_unit(case, "0", "alpha.particles") == "-"
+    assert plot.field_unit(case, "0", "F.particles") == "N/m^3"
+    # a non-negative field's colour bar starts at 0, not at a 1e-160 minimum
+    assert plot._limits(np.array([1.48e-160, 0.5])) == (0.0, 0.5)
+    assert plot._limits(np.array([-2.0, 1.0])) == (-2.0, 1.0)
+    assert plot._plane_axes("z", None) == (0, 1) and plot._plane_axes("y", None) == (0, 2)
+    assert plot._plane_axes("x", "y") == (2, 1)
