@@ -266,7 +266,7 @@ void Foam::coarseGraining::report
 }
 
 
-// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+// * * * * * * * * * * * * * Static Member Functions * * * * * * * * * * * * //
 
 Foam::wordList Foam::coarseGraining::dictKeys()
 {
@@ -281,6 +281,8 @@ Foam::wordList Foam::coarseGraining::dictKeys()
     return keys;
 }
 
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
 Foam::coarseGraining::coarseGraining
 (
