@@ -17,6 +17,7 @@ License
 #include "OStringStream.H"
 #include "outputTransaction.H"
 #include "Pstream.H"
+#include "dictionaryKeys.H"
 
 // * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
 
@@ -284,6 +285,12 @@ Foam::particleSampling::particleSampling
         return;
     }
     const dictionary& d = *ptr;
+    dictionaryKeys::check
+    (
+        d,
+        wordList({"fields", "scheme", "smooth"}),
+        "interpolation"
+    );
 
     fields_ = d.get<wordList>("fields");
     scheme_ = d.getOrDefault<word>("scheme", "cell");
