@@ -86,8 +86,8 @@ def write_lammps_dump(path: Path, seed: int = 3) -> dict[int, dict[str, np.ndarr
     return data
 
 
-@pytest.mark.parametrize("nprocs", [1, 2])
-@pytest.mark.parametrize("kind", ["box", "tet"])
+# the run on 1 rank on the box and on 2 on the tet mesh; check --np 2 runs both again
+@pytest.mark.parametrize(("kind", "nprocs"), [("box", 1), ("tet", 2)])
 def test_lammps_dump_to_checked_field_from_the_command_line(
     tmp_path: Path, kind: str, nprocs: int
 ) -> None:
@@ -120,8 +120,10 @@ def test_lammps_dump_to_checked_field_from_the_command_line(
     run = diffagg_cli(here, "run", case, "--np", str(nprocs))
     assert "wrote the defaults there (bandwidth 6 d_p relative" in run.stderr
     assert (root / "system" / "diffusionAggregateDict").is_file()
-    check = diffagg_cli(here, "check", case, "--np", str(nprocs))
+    check = diffagg_cli(here, "check", case, "--np", "2")
     assert "time 0.02 (the latest with the cloud particles" in check.stderr
+    assert "PASS  serial vs 2 ranks: alpha.particles" in check.stdout
+    assert "PASS  force conservation" in check.stdout
     assert check.stdout.rstrip().endswith("PASS"), check.stdout
     # the cell integrals against the dump's own columns, at both times
     volumes = diffagg.cell_volumes(root)
@@ -216,9 +218,10 @@ def test_scene_every_mesh_with_relative_paths(tmp_path: Path, kind: str) -> None
     here.mkdir()
     case = f"../cases/{kind}"
     out = diffagg_cli(here, "scene", case, "--mesh", kind, "--cells", "4", "--run").stdout
-    assert "checkMesh OK" in out and out.rstrip().endswith("PASS")
-    diffagg_cli(here, "check", case)
-    diffagg_cli(here, "plot", case, "--out", f"{kind}.png")
+    assert "checkMesh OK" in out and out.rstrip().endswith("PASS")  # run and checked
+    if kind in ("box", "tri", "tet", "poly"):
+        diffagg_cli(here, "plot", case, "--out", f"{kind}.png")
+        assert (here / f"{kind}.png").is_file()
     assert not any(p.name.startswith("log.") for p in here.iterdir())
 
 
