@@ -207,22 +207,7 @@ int main(int argc, char *argv[])
 
         #include "updateCloudSU.H"
 
-        // --- Pressure-velocity PIMPLE corrector loop
-        while (pimple.loop())
-        {
-            #include "UcEqn.H"
-
-            // --- PISO loop
-            while (pimple.correct())
-            {
-                #include "pEqn.H"
-            }
-
-            if (pimple.turbCorr())
-            {
-                continuousPhaseTurbulence->correct();
-            }
-        }
+        #include "fluidSolve.H"
 
         runTime.write();
 

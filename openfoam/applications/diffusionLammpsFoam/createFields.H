@@ -1,0 +1,169 @@
+#include "createFluidFields.H"
+
+Info<< "Reading lammpsCouplingDict\n" << endl;
+IOdictionary lammpsCouplingDict
+(
+    IOobject
+    (
+        "lammpsCouplingDict",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    )
+);
+{
+    const wordList valid
+    ({
+        "inputScript", "group", "drag", "pressureGradient", "alphaMax",
+        "cloud"
+    });
+    for (const word& key : lammpsCouplingDict.toc())
+    {
+        if (!valid.found(key))
+        {
+            FatalIOErrorInFunction(lammpsCouplingDict)
+                << "Unknown key '" << key << "'; valid: "
+                << flatOutput(valid) << nl << "    nothing written"
+                << exit(FatalIOError);
+        }
+    }
+}
+
+// The input script, relative to the case (not to processor<N>)
+fileName inputScript(lammpsCouplingDict.get<fileName>("inputScript"));
+inputScript.expand();
+const fileName caseDir(runTime.rootPath()/runTime.globalCaseName());
+if (!inputScript.isAbsolute())
+{
+    inputScript = caseDir/inputScript;
+}
+
+const word lammpsGroup
+(
+    lammpsCouplingDict.getOrDefault<word>("group", "all")
+);
+autoPtr<dragModel> drag(dragModel::New(lammpsCouplingDict));
+const bool pressureGradient
+(
+    lammpsCouplingDict.get<bool>("pressureGradient")
+);
+const bool fluidForces(drag->type() != "none" || pressureGradient);
+
+// Carrier fraction lower limit (DPMFoam's 1 - alphaMax)
+const scalar alphaMax(lammpsCouplingDict.get<scalar>("alphaMax"));
+if (alphaMax <= 0 || alphaMax >= 1)
+{
+    FatalIOErrorInFunction(lammpsCouplingDict)
+        << "alphaMax " << alphaMax << " must lie in (0, 1)"
+        << exit(FatalIOError);
+}
+const scalar alphacMin(1.0 - alphaMax);
+
+const word xCloudName
+(
+    lammpsCouplingDict.getOrDefault<word>("cloud", "lammps")
+);
+
+Info<< "Reading diffusionAggregateDict\n" << endl;
+IOdictionary diffusionAggregateDict
+(
+    IOobject
+    (
+        "diffusionAggregateDict",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    )
+);
+
+coarseGraining aggregation(mesh, diffusionAggregateDict);
+
+Info<< "Coupling aggregation: smoothing "
+    << aggregation.smoothing().type() << nl << endl;
+
+carrierInterpolation carrier(diffusionAggregateDict, aggregation, Uc, alphac);
+
+surfaceScalarField Df
+(
+    IOobject
+    (
+        "coarseGraining:Df",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE,
+        false
+    ),
+    mesh,
+    dimensionedScalar(dimViscosity, Zero)
+);
+
+const cellLocator locator(mesh, aggregation.latticeSearch());
+atomExchange exchange(mesh, locator, aggregation.dropOutside());
+const xCloudWriter xCloud(runTime, xCloudName);
+
+Info<< "Starting LAMMPS on the input script " << inputScript
+    << " (log: " << caseDir/"log.lammps" << ")" << nl << endl;
+lammpsEngine lammps(inputScript, caseDir/"log.lammps", lammpsGroup);
+{
+    const boundBox meshBb(mesh.bounds());
+    const boundBox box(lammps.box());
+    const scalar tol = 1e-9*meshBb.mag();
+    if
+    (
+        cmptMin(meshBb.min() - box.min()) < -tol
+     || cmptMax(meshBb.max() - box.max()) > tol
+    )
+    {
+        FatalErrorInFunction
+            << "The LAMMPS box " << box << " of " << inputScript
+            << " does not contain the mesh " << meshBb
+            << ": the atoms must be able to reach every cell" << nl
+            << "    nothing written" << exit(FatalError);
+    }
+}
+Info<< "LAMMPS: " << lammps.nAtoms() << " atoms, timestep "
+    << lammps.deltaT() << " s, group " << lammpsGroup
+    << (fluidForces ? "" : " (no fluid forces: LAMMPS alone)") << nl << endl;
+
+// The particles' momentum source of the step (force per unit volume)
+volVectorField cloudVolSUSu
+(
+    IOobject
+    (
+        "cloudVolSUSu",
+        runTime.timeName(),
+        mesh
+    ),
+    mesh,
+    dimensionedVector(dimForce/dimVolume, Zero),
+    zeroGradientFvPatchVectorField::typeName
+);
+
+// Wall-clock cost split of a step and of the run
+clockTime costClock;
+scalar demTime = 0, locateTime = 0, aggregationTime = 0,
+    interpolationTime = 0, fluidTime = 0;
+scalar totalDem = 0, totalLocate = 0, totalAggregation = 0,
+    totalInterpolation = 0, totalFluid = 0, totalStep = 0;
+clockTime stepClock;
+
+// Balances of the run
+scalar maxMomentumError = 0, maxPowerError = 0;
+label nCoupledSteps = 0;
+
+// The atoms, owned, and the fluid's force on each (this rank's LAMMPS
+// atoms, for the x cloud)
+vectorField atomX, atomV, atomF;
+scalarField atomD;
+labelList atomId;
+
+// Alpha of the carrier from the atoms at the start
+{
+    #include "locateAtoms.H"
+    #include "updateAlphac.H"
+}
+
+#include "createFluidTurbulence.H"

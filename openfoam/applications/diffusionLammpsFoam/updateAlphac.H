@@ -1,0 +1,59 @@
+// Carrier fraction from the atoms' volume fraction theta: PCM seed in the
+// host cells, smoothed by the aggregation (as diffusionDPMFoam)
+{
+    costClock.timeIncrement();
+
+    const labelList& cells = exchange.cells();
+    const scalarField& d = exchange.d();
+    const scalarField& V = mesh.V().field();
+
+    dictionary summary;
+    Df = aggregation.diffusivity(cells, d, summary);
+
+    scalarField theta(mesh.nCells(), Zero);
+    scalar atomVolume = 0;
+    forAll(cells, j)
+    {
+        const scalar Vp = constant::mathematical::pi/6*pow3(d[j]);
+        theta[cells[j]] += Vp;
+        atomVolume += Vp;
+    }
+    theta /= V;
+    reduce(atomVolume, sumOp<scalar>());
+
+    const label nIter = aggregation.smooth(theta, Df);
+
+    // As DPMFoam's cloud theta: zero-gradient at the boundaries
+    volScalarField thetaField
+    (
+        IOobject("theta", runTime.timeName(), mesh),
+        mesh,
+        dimensionedScalar(dimless, Zero),
+        zeroGradientFvPatchScalarField::typeName
+    );
+    thetaField.primitiveFieldRef() = theta;
+    thetaField.correctBoundaryConditions();
+
+    alphac = max(1.0 - thetaField, alphacMin);
+    alphac.correctBoundaryConditions();
+
+    const scalar cellVolume = gSum(theta*V);
+    label nClipped = 0;
+    forAll(theta, celli)
+    {
+        if (1.0 - theta[celli] < alphacMin) ++nClipped;
+    }
+    reduce(nClipped, sumOp<label>());
+
+    aggregationTime = costClock.timeIncrement();
+
+    Info<< "aggregation theta: atoms "
+        << returnReduce(exchange.size(), sumOp<label>())
+        << " particleSum " << num(atomVolume).c_str()
+        << " cellSum " << num(cellVolume).c_str()
+        << " relError "
+        << num(mag(cellVolume - atomVolume)/max(atomVolume, VSMALL)).c_str()
+        << " min " << gMin(theta) << " max " << gMax(theta)
+        << " clipped " << nClipped
+        << " iterations " << nIter << endl;
+}

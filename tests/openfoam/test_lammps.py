@@ -1,0 +1,300 @@
+"""diffusionLammpsFoam: LAMMPS as the DEM engine of DPMFoam's fluid equations.
+
+References are independent of the code under test: Debian's own ``lmp`` on the same script
+(coupling off), the drag law's terminal velocity solved here (one sphere settling), Ergun's
+equation at the bed's voidage (a packed bed held fixed), and the balances of the coupled
+forces logged every step from both sides (atoms and cells), serial and on 2 ranks.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import diffagg
+
+from ._lammps import SOLVER, log_values, make_case, read_dump, run, run_failing
+
+pytestmark = pytest.mark.skipif(shutil.which("lmp") is None, reason="Debian's lammps not installed")
+
+#: eight spheres (d = 1 mm, 2500 kg/m3) on a lattice, contacts and walls, dumped every 10 steps
+SPHERES = """region top block 0.0015 0.0085 0.0015 0.0085 0.028 0.037 units box
+lattice sc 0.004 origin 0.5 0.5 0.5
+create_atoms 1 region top units box
+set type 1 diameter 0.001
+set type 1 density 2500
+velocity all create 1e-3 4928459 dist gaussian units box
+pair_style gran/hooke/history 200 NULL 50 NULL 0.5 0
+pair_coeff * *
+neighbor 0.0002 bin
+neigh_modify delay 0
+fix integrate all nve/sphere
+fix gravity all gravity 9.81 vector 0 0 -1
+fix walls all wall/gran hooke/history 200 NULL 50 NULL 0.5 0 zplane 0 0.04
+fix sides all wall/gran hooke/history 200 NULL 50 NULL 0.5 0 xplane 0 0.01
+timestep 1e-5
+dump atoms all custom 10 dump.atoms id x y z vx vy vz
+dump_modify atoms sort id format float %20.15g
+"""
+
+
+def test_coupling_off_is_lammps_alone(tmp_path: Path) -> None:
+    """No fluid force: the atoms' trajectories are lmp's on the same script, to round-off."""
+    case = make_case(
+        tmp_path / "coupled",
+        SPHERES,
+        end=0.03,
+        write=100,
+        coupling={"drag": "none", "pressureGradient": "false"},
+    )
+    run(case)
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    (alone / "in.alone").write_text((case / "in.settling").read_text() + "run 3000\n")
+    subprocess.run(
+        ["lmp", "-in", "in.alone", "-log", "none", "-screen", "none"], cwd=alone, check=True
+    )
+    a, b = read_dump(case / "dump.atoms"), read_dump(alone / "dump.atoms")
+    assert sorted(a) == sorted(b) and max(a) == 3000
+    # the atoms fell and collided (a trajectory worth comparing)
+    assert a[3000][:, 3].min() < 0.028 and np.abs(a[3000][:, 4:7]).max() > 0.05
+    for step in a:
+        scale = np.abs(b[step][:, 1:]).max(axis=0)
+        assert np.all(np.abs(a[step][:, 1:] - b[step][:, 1:]) <= 1e-13 * scale), step
+
+
+def _terminal_slip(d: float, rho_p: float, rho: float, mu: float, g: float, eps: float) -> float:
+    """The slip at which DPMFoam's ErgunWenYu drag (alpha >= 0.8: Wen-Yu) carries m g."""
+    vp = math.pi / 6 * d**3
+
+    def k(s: float) -> float:
+        re = eps * rho * s * d / mu
+        cd_re = 24 * (1 + 0.15 * re**0.687) if re <= 1000 else 0.44 * re
+        return vp * 0.75 * cd_re * mu * eps**-2.65 / (eps * d**2)
+
+    lo, hi = 0.0, 100.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if k(mid) * mid < rho_p * vp * g else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+@pytest.mark.parametrize(
+    ("re", "nu", "gravity", "end"),
+    [(0.1, 1e-4, 9.26, 0.015), (50, 1e-5, 144.0, 0.03)],
+    ids=["Re0.1", "Re50"],
+)
+def test_one_sphere_reaches_the_drag_laws_terminal_velocity(
+    tmp_path: Path, re: float, nu: float, gravity: float, end: float
+) -> None:
+    """A sphere settling in a quiescent column: its slip at the end is the law's within 1 %."""
+    d, rho_p, rho = 1e-3, 2000.0, 1000.0
+    script = f"""create_atoms 1 single 0.0025 0.0025 0.037 units box
+set type 1 diameter {d}
+set type 1 density {rho_p}
+pair_style gran/hooke/history 200 NULL 50 NULL 0.5 0
+pair_coeff * *
+neighbor 0.0002 bin
+fix integrate all nve/sphere
+fix gravity all gravity {gravity} vector 0 0 -1
+timestep 1e-5
+"""
+    steps = round(end / 1e-4)
+    case = make_case(
+        tmp_path / "sphere",
+        script,
+        end=end,
+        write=steps,
+        nu=nu,
+        coupling={"pressureGradient": "false"},
+        aggregate={"cloud": "lammps", "bandwidth": 6, "smoothing": "none"},
+    )
+    run(case)
+    time = f"{end:g}"
+    cloud = diffagg.read_cloud(case, time, "lammps")
+    # the host cell of a box mesh: the one whose centre is nearest in the max norm
+    host = np.abs(diffagg.cell_centres(case) - cloud.positions[0]).max(axis=1).argmin()
+    alpha = diffagg.read_field(case, time, "alpha.water")[host]
+    u = diffagg.read_field(case, time, "U.water")[host]
+    slip = float(np.linalg.norm(u - cloud.velocities[0]))
+    expected = _terminal_slip(d, rho_p, rho, rho * nu, gravity, alpha)
+    assert abs(rho * slip * d / (rho * nu) - re) < 0.2 * re  # the Reynolds number aimed at
+    assert abs(slip - expected) < 0.01 * expected, (slip, expected)
+
+
+def test_packed_bed_held_fixed_gives_ergun(tmp_path: Path) -> None:
+    """Atoms frozen on a lattice, liquid flowing up through them: dp within 2 % of Ergun."""
+    d, s, nu, rho, us = 1e-3, 1.2e-3, 1e-5, 1000.0, 0.005
+    cell = 2 * s
+    n = (2, 2, 12)
+    lengths = (n[0] * cell, n[1] * cell, n[2] * cell)
+    z0, z1 = 4 * cell, 8 * cell
+    script = f"""lattice sc {s} origin 0.5 0.5 0.5
+region bed block 0 {lengths[0]} 0 {lengths[1]} {z0} {z1} units box
+create_atoms 1 region bed units box
+set type 1 diameter {d}
+set type 1 density 2500
+pair_style gran/hooke/history 200 NULL 50 NULL 0.5 0
+pair_coeff * *
+neighbor 0.0001 bin
+timestep 1e-5
+"""
+    patches = """sides { type patch; faces ((0 4 7 3) (1 2 6 5) (0 1 5 4) (3 7 6 2)); }
+        inlet { type patch; faces ((0 3 2 1)); } outlet { type patch; faces ((4 5 6 7)); }"""
+    case = make_case(
+        tmp_path / "bed",
+        script,
+        n=n,
+        lengths=lengths,
+        end=0.002,
+        write=20,
+        nu=nu,
+        rho=rho,
+        coupling={"pressureGradient": "false"},
+        aggregate={"cloud": "lammps", "bandwidth": 6, "smoothing": "none"},
+        patches=patches,
+    )
+    (case / "0" / "U.water").write_text(
+        (case / "0" / "U.water")
+        .read_text()
+        .replace(
+            "walls\n    {\n        type            noSlip;\n    }",
+            f"sides {{ type slip; }} inlet {{ type fixedValue; value uniform (0 0 {us}); }}"
+            " outlet { type zeroGradient; }",
+        )
+    )
+    (case / "0" / "p").write_text(
+        (case / "0" / "p")
+        .read_text()
+        .replace(
+            "walls\n    {\n        type            fixedFluxPressure;\n        value           $internalField;\n    }",
+            "sides { type zeroGradient; } inlet { type fixedFluxPressure; value $internalField; }"
+            " outlet { type fixedValue; value $internalField; }",
+        )
+    )
+    run(case)
+    eps = 1 - math.pi / 6 * d**3 / s**3
+    mu = rho * nu
+    ergun = 150 * mu * us * (1 - eps) ** 2 / (eps**3 * d**2) + 1.75 * rho * us**2 * (1 - eps) / (
+        eps**3 * d
+    )
+    p = diffagg.read_field(case, "0.002", "p")
+    alpha = diffagg.read_field(case, "0.002", "alpha.water")
+    zc = diffagg.cell_centres(case)[:, 2]
+    lower, upper = np.isclose(zc, z0 + 0.5 * cell), np.isclose(zc, z1 - 0.5 * cell)
+    assert np.allclose(alpha[lower | upper], eps, rtol=1e-12)
+    # kinematic p: the real pressure drop less the hydrostatic one, per unit length
+    dpdz = -rho * (p[upper].mean() - p[lower].mean()) / (z1 - z0 - cell) - rho * 9.81
+    assert abs(dpdz - ergun) < 0.02 * ergun, (dpdz, ergun)
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_momentum_and_power_balance_every_step(tmp_path: Path, nprocs: int) -> None:
+    """Linear smoother, plain smoothed velocity: momentum 1e-12, power 1e-10, every step."""
+    case = make_case(
+        tmp_path / "balance",
+        SPHERES,
+        end=0.003,
+        write=30,
+        aggregate={
+            "cloud": "lammps",
+            "bandwidth": 3,
+            "smoothing": "implicitEuler",
+            "implicitEulerCoeffs": {"nSteps": 4},
+            "solver": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-15, "relTol": 0},
+            "interpolation": {"fields": "(U.water)", "velocity": "plain"},
+        },
+    )
+    run(case, nprocs)
+    log = log_values(case)
+    assert len(log["momentum"]) == 30 and len(log["power"]) == 30
+    assert log["momentum"].max() <= 1e-12
+    assert log["power"].max() <= 1e-10
+    assert log["theta"].max() <= 1e-12
+    summary = json.loads((case / f"{SOLVER}.json").read_text())
+    assert summary["nProcs"] == nprocs and summary["coupledSteps"] == 30
+    assert summary["maxMomentumRelError"] <= 1e-12
+
+
+def test_x_cloud_is_what_lammps_holds(tmp_path: Path) -> None:
+    """The x cloud at a write time: the atoms of LAMMPS's dump at that step, in ID order."""
+    case = make_case(tmp_path / "cloud", SPHERES, end=0.002, write=20)
+    run(case)
+    cloud = diffagg.read_cloud(case, "0.002", "lammps")
+    dump = read_dump(case / "dump.atoms")[200]
+    assert np.allclose(cloud.positions, dump[:, 1:4], rtol=0, atol=1e-14)
+    assert np.allclose(cloud.velocities, dump[:, 4:7], rtol=0, atol=1e-14)
+    assert np.allclose(cloud.diameters, 1e-3)
+    assert np.all(cloud.forces[:, 2] > 0)  # buoyancy and drag, upward
+    assert (case / "0.002" / "lammps.restart").is_file()
+
+
+BAD = {
+    "no script": ({"inputScript": "in.missing"}, "", "in.missing not found"),
+    "LAMMPS rejects the script": ({}, "bogus_command 1 2\n", "Unknown command: bogus_command"),
+    "no atoms": ({}, "timestep 1e-5\n", "no atoms"),
+    "ratio not an integer": (
+        {},
+        "create_atoms 1 single 0.005 0.005 0.02 units box\ntimestep 3e-5\n",
+        "not a whole number",
+    ),
+    "unknown key": ({"drag": "ErgunWenYu;\ndargModel x"}, "", "Unknown key 'dargModel'"),
+    "unknown drag": ({"drag": "Stokes"}, "", "Unknown drag type Stokes"),
+    "atom outside the mesh": (
+        {},
+        "create_atoms 1 single 0.005 0.005 0.039 units box\n",
+        "is in no cell of the mesh",
+    ),
+}
+
+
+@pytest.mark.parametrize("bad", list(BAD), ids=list(BAD))
+def test_bad_input_is_refused(tmp_path: Path, bad: str) -> None:
+    """Each bad input: a clear error naming the problem, non-zero exit, no time written."""
+    coupling, script, message = BAD[bad]
+    atoms = "" if script else "create_atoms 1 single 0.005 0.005 0.02 units box\n"
+    sphere = "set type 1 diameter 0.001\nset type 1 density 2500\ntimestep 1e-5\n"
+    body = script if script.startswith(("bogus", "timestep")) else (script or atoms) + sphere
+    case = make_case(tmp_path / "bad", body, coupling=coupling)
+    if bad == "atom outside the mesh":
+        # the LAMMPS box is taller than the mesh: an atom above it is in no cell
+        text = (case / "in.settling").read_text().replace("0 0.04 units box", "0 0.045 units box")
+        (case / "in.settling").write_text(text.replace("0.039", "0.042"))
+    r = run_failing(case)
+    out = r.stdout + r.stderr
+    assert r.returncode != 0
+    assert message in out, out[-2000:]
+    assert sorted(p.name for p in case.iterdir() if p.name[0].isdigit()) == ["0"]
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (("units si", "units metal"), "units metal"),
+        (
+            ("0.01 0 0.01 0 0.04 units box", "0.01 0 0.01 0 0.03 units box"),
+            "does not contain the mesh",
+        ),
+        (("atom_style sphere", "atom_style atomic"), "atom_style sphere"),
+    ],
+    ids=["units", "box", "atom_style"],
+)
+def test_bad_lammps_setup_is_refused(tmp_path: Path, edit: tuple[str, str], message: str) -> None:
+    """Units other than si, a box that does not contain the mesh, atoms without radius."""
+    atoms = "create_atoms 1 single 0.005 0.005 0.02 units box\n"
+    if edit[0] != "atom_style sphere":
+        atoms += "set type 1 diameter 0.001\nset type 1 density 2500\n"
+    case = make_case(tmp_path / "bad", atoms + "timestep 1e-5\n")
+    script = case / "in.settling"
+    assert edit[0] in script.read_text()
+    script.write_text(script.read_text().replace(edit[0], edit[1]))
+    r = run_failing(case)
+    assert r.returncode != 0
+    assert message in r.stdout + r.stderr, (r.stdout + r.stderr)[-2000:]
+    assert sorted(p.name for p in case.iterdir() if p.name[0].isdigit()) == ["0"]
