@@ -112,9 +112,11 @@ def _foam(v: Any) -> str:
     return str(v)
 
 
-def run(case: Path, nprocs: int = 1) -> Path:
-    """blockMesh, then the solver on 1 or ``nprocs`` ranks (after decomposePar); must succeed."""
-    run_logged(["blockMesh"], case, "log.blockMesh")
+def run(case: Path, nprocs: int = 1, mesh: bool = True) -> Path:
+    """blockMesh (unless ``mesh`` is false), then the solver on 1 or ``nprocs`` ranks (after
+    decomposePar); must succeed."""
+    if mesh:
+        run_logged(["blockMesh"], case, "log.blockMesh")
     if nprocs > 1:
         _set(case / "system" / "decomposeParDict", "numberOfSubdomains", str(nprocs))
         run_logged(["decomposePar"], case, "log.decomposePar")

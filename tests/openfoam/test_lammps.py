@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -19,6 +20,7 @@ import pytest
 
 import diffagg
 
+from ._helpers import run_logged
 from ._lammps import SOLVER, log_values, make_case, read_dump, run, run_failing
 
 pytestmark = pytest.mark.skipif(shutil.which("lmp") is None, reason="Debian's lammps not installed")
@@ -129,12 +131,17 @@ timestep 1e-5
 
 
 def test_packed_bed_held_fixed_gives_ergun(tmp_path: Path) -> None:
-    """Atoms frozen on a lattice, liquid flowing up through them: dp within 2 % of Ergun."""
+    """Atoms frozen on a lattice, liquid flowing up through them: dp within 2 % of Ergun.
+
+    The liquid starts at its steady velocity (superficial below and above the bed, interstitial
+    in it); the voidage is smoothed over about one cell (b = 2 d_p) so that the bed's ends are
+    not a jump, and dp is taken over the middle of the bed, where the voidage is the lattice's.
+    """
     d, s, nu, rho, us = 1e-3, 1.2e-3, 1e-5, 1000.0, 0.005
     cell = 2 * s
-    n = (2, 2, 12)
+    n = (2, 2, 16)
     lengths = (n[0] * cell, n[1] * cell, n[2] * cell)
-    z0, z1 = 4 * cell, 8 * cell
+    z0, z1 = 4 * cell, 12 * cell
     script = f"""lattice sc {s} origin 0.5 0.5 0.5
 region bed block 0 {lengths[0]} 0 {lengths[1]} {z0} {z1} units box
 create_atoms 1 region bed units box
@@ -157,40 +164,52 @@ timestep 1e-5
         nu=nu,
         rho=rho,
         coupling={"pressureGradient": "false"},
-        aggregate={"cloud": "lammps", "bandwidth": 6, "smoothing": "none"},
+        aggregate={
+            "cloud": "lammps",
+            "bandwidth": 2,
+            "smoothing": "implicitEuler",
+            "implicitEulerCoeffs": {"nSteps": 4},
+        },
         patches=patches,
     )
-    (case / "0" / "U.water").write_text(
-        (case / "0" / "U.water")
-        .read_text()
-        .replace(
-            "walls\n    {\n        type            noSlip;\n    }",
-            f"sides {{ type slip; }} inlet {{ type fixedValue; value uniform (0 0 {us}); }}"
-            " outlet { type zeroGradient; }",
-        )
+    eps = 1 - math.pi / 6 * d**3 / s**3
+    run_logged(["blockMesh"], case, "log.blockMesh")
+    zc = diffagg.cell_centres(case)[:, 2]
+    u0 = np.where((zc > z0) & (zc < z1), us / eps, us)
+    velocity = "".join(f"(0 0 {u:.17g})\n" for u in u0)
+    field = (case / "0" / "U.water").read_text()
+    field = field.replace(
+        "internalField   uniform (0 0 0);",
+        f"internalField nonuniform List<vector> {len(u0)}\n(\n{velocity});",
+    ).replace(
+        "walls\n    {\n        type            noSlip;\n    }",
+        f"sides {{ type slip; }} inlet {{ type fixedValue; value uniform (0 0 {us}); }}"
+        " outlet { type zeroGradient; }",
     )
+    (case / "0" / "U.water").write_text(field)
+    pressure = (case / "0" / "p").read_text()
+    wall = "walls\n    {\n        type            fixedFluxPressure;\n"
+    wall += "        value           $internalField;\n    }"
+    assert wall in pressure
     (case / "0" / "p").write_text(
-        (case / "0" / "p")
-        .read_text()
-        .replace(
-            "walls\n    {\n        type            fixedFluxPressure;\n        value           $internalField;\n    }",
+        pressure.replace(
+            wall,
             "sides { type zeroGradient; } inlet { type fixedFluxPressure; value $internalField; }"
             " outlet { type fixedValue; value $internalField; }",
         )
     )
-    run(case)
-    eps = 1 - math.pi / 6 * d**3 / s**3
+    run(case, mesh=False)
+    p = diffagg.read_field(case, "0.002", "p")
+    alpha = diffagg.read_field(case, "0.002", "alpha.water")
+    lower, upper = np.isclose(zc, z0 + 2.5 * cell), np.isclose(zc, z1 - 2.5 * cell)
+    middle = (zc > z0 + 2 * cell) & (zc < z1 - 2 * cell)
+    assert np.allclose(alpha[middle], eps, rtol=1e-3)
     mu = rho * nu
     ergun = 150 * mu * us * (1 - eps) ** 2 / (eps**3 * d**2) + 1.75 * rho * us**2 * (1 - eps) / (
         eps**3 * d
     )
-    p = diffagg.read_field(case, "0.002", "p")
-    alpha = diffagg.read_field(case, "0.002", "alpha.water")
-    zc = diffagg.cell_centres(case)[:, 2]
-    lower, upper = np.isclose(zc, z0 + 0.5 * cell), np.isclose(zc, z1 - 0.5 * cell)
-    assert np.allclose(alpha[lower | upper], eps, rtol=1e-12)
     # kinematic p: the real pressure drop less the hydrostatic one, per unit length
-    dpdz = -rho * (p[upper].mean() - p[lower].mean()) / (z1 - z0 - cell) - rho * 9.81
+    dpdz = -rho * (p[upper].mean() - p[lower].mean()) / (z1 - z0 - 5 * cell) - rho * 9.81
     assert abs(dpdz - ergun) < 0.02 * ergun, (dpdz, ergun)
 
 
@@ -235,42 +254,48 @@ def test_x_cloud_is_what_lammps_holds(tmp_path: Path) -> None:
     assert (case / "0.002" / "lammps.restart").is_file()
 
 
+#: one sphere in the middle of the column
+ONE = """create_atoms 1 single 0.005 0.005 0.02 units box
+set type 1 diameter 0.001
+set type 1 density 2500
+timestep 1e-5
+"""
+
 BAD = {
-    "no script": ({"inputScript": "in.missing"}, "", "in.missing not found"),
+    "no script": ({"inputScript": "in.missing"}, ONE, 'in.missing" not found'),
     "LAMMPS rejects the script": ({}, "bogus_command 1 2\n", "Unknown command: bogus_command"),
     "no atoms": ({}, "timestep 1e-5\n", "no atoms"),
-    "ratio not an integer": (
-        {},
-        "create_atoms 1 single 0.005 0.005 0.02 units box\ntimestep 3e-5\n",
-        "not a whole number",
-    ),
-    "unknown key": ({"drag": "ErgunWenYu;\ndargModel x"}, "", "Unknown key 'dargModel'"),
-    "unknown drag": ({"drag": "Stokes"}, "", "Unknown drag type Stokes"),
+    "ratio not an integer": ({}, ONE + "timestep 3e-5\n", "not a whole number"),
+    "unknown key": ({"drag": "ErgunWenYu;\ndargModel x"}, ONE, "Unknown key 'dargModel'"),
+    "unknown drag": ({"drag": "Stokes"}, ONE, "Unknown drag type Stokes"),
+    "no group": ({"group": "beads"}, ONE, "no group beads"),
     "atom outside the mesh": (
         {},
-        "create_atoms 1 single 0.005 0.005 0.039 units box\n",
-        "is in no cell of the mesh",
+        ONE.replace("0.02 units", "0.042 units"),
+        "in no cell of the mesh",
     ),
 }
+
+
+def _times(case: Path) -> list[str]:
+    """The time folders of a case."""
+    return sorted(p.name for p in case.iterdir() if re.fullmatch(r"[0-9.eE+-]+", p.name))
 
 
 @pytest.mark.parametrize("bad", list(BAD), ids=list(BAD))
 def test_bad_input_is_refused(tmp_path: Path, bad: str) -> None:
     """Each bad input: a clear error naming the problem, non-zero exit, no time written."""
     coupling, script, message = BAD[bad]
-    atoms = "" if script else "create_atoms 1 single 0.005 0.005 0.02 units box\n"
-    sphere = "set type 1 diameter 0.001\nset type 1 density 2500\ntimestep 1e-5\n"
-    body = script if script.startswith(("bogus", "timestep")) else (script or atoms) + sphere
-    case = make_case(tmp_path / "bad", body, coupling=coupling)
+    case = make_case(tmp_path / "bad", script, coupling=coupling)
     if bad == "atom outside the mesh":
         # the LAMMPS box is taller than the mesh: an atom above it is in no cell
         text = (case / "in.settling").read_text().replace("0 0.04 units box", "0 0.045 units box")
-        (case / "in.settling").write_text(text.replace("0.039", "0.042"))
+        (case / "in.settling").write_text(text)
     r = run_failing(case)
     out = r.stdout + r.stderr
     assert r.returncode != 0
     assert message in out, out[-2000:]
-    assert sorted(p.name for p in case.iterdir() if p.name[0].isdigit()) == ["0"]
+    assert _times(case) == ["0"]
 
 
 @pytest.mark.parametrize(
@@ -287,14 +312,12 @@ def test_bad_input_is_refused(tmp_path: Path, bad: str) -> None:
 )
 def test_bad_lammps_setup_is_refused(tmp_path: Path, edit: tuple[str, str], message: str) -> None:
     """Units other than si, a box that does not contain the mesh, atoms without radius."""
-    atoms = "create_atoms 1 single 0.005 0.005 0.02 units box\n"
-    if edit[0] != "atom_style sphere":
-        atoms += "set type 1 diameter 0.001\nset type 1 density 2500\n"
-    case = make_case(tmp_path / "bad", atoms + "timestep 1e-5\n")
-    script = case / "in.settling"
-    assert edit[0] in script.read_text()
-    script.write_text(script.read_text().replace(edit[0], edit[1]))
+    script = ONE if edit[0] != "atom_style sphere" else ONE.replace("set type 1 d", "#")
+    case = make_case(tmp_path / "bad", script)
+    path = case / "in.settling"
+    assert edit[0] in path.read_text()
+    path.write_text(path.read_text().replace(edit[0], edit[1]))
     r = run_failing(case)
     assert r.returncode != 0
     assert message in r.stdout + r.stderr, (r.stdout + r.stderr)[-2000:]
-    assert sorted(p.name for p in case.iterdir() if p.name[0].isdigit()) == ["0"]
+    assert _times(case) == ["0"]
