@@ -46,6 +46,16 @@ dump_modify atoms sort id format float %20.15g
 """
 
 
+#: implicit Euler solved to round-off (a linear smoother)
+TIGHT = {
+    "cloud": "lammps",
+    "bandwidth": 3,
+    "smoothing": "implicitEuler",
+    "implicitEulerCoeffs": {"nSteps": 4},
+    "solver": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-15, "relTol": 0},
+}
+
+
 def test_coupling_off_is_lammps_alone(tmp_path: Path) -> None:
     """No fluid force: the atoms' trajectories are lmp's on the same script, to round-off."""
     case = make_case(
@@ -221,14 +231,7 @@ def test_momentum_and_power_balance_every_step(tmp_path: Path, nprocs: int) -> N
         SPHERES,
         end=0.003,
         write=30,
-        aggregate={
-            "cloud": "lammps",
-            "bandwidth": 3,
-            "smoothing": "implicitEuler",
-            "implicitEulerCoeffs": {"nSteps": 4},
-            "solver": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-15, "relTol": 0},
-            "interpolation": {"fields": "(U.water)", "velocity": "plain"},
-        },
+        aggregate=TIGHT | {"interpolation": {"fields": "(U.water)", "velocity": "plain"}},
     )
     run(case, nprocs)
     log = log_values(case)
@@ -239,6 +242,27 @@ def test_momentum_and_power_balance_every_step(tmp_path: Path, nprocs: int) -> N
     summary = json.loads((case / f"{SOLVER}.json").read_text())
     assert summary["nProcs"] == nprocs and summary["coupledSteps"] == 30
     assert summary["maxMomentumRelError"] <= 1e-12
+
+
+def test_two_ranks_agree_with_serial(tmp_path: Path) -> None:
+    """Spheres falling apart (no contact yet): on 2 ranks, OpenFOAM's mesh split across x and
+    LAMMPS's box by its own rule (along z: every atom on one rank, so the atoms' data and forces
+    cross ranks), they move as on 1 rank, to round-off; each rank writes its LAMMPS atoms."""
+    clouds = []
+    for nprocs in (1, 2):
+        case = make_case(tmp_path / f"np{nprocs}", SPHERES, end=0.003, write=30, aggregate=TIGHT)
+        solution = case / "system" / "fvSolution"
+        text = solution.read_text().replace("relTol          0.01", "relTol 0")
+        solution.write_text(text.replace("tolerance       1e-10", "tolerance 1e-15"))
+        decompose = case / "system" / "decomposeParDict"
+        decompose.write_text(decompose.read_text().replace("(1 1 2)", "(2 1 1)"))
+        run(case, nprocs)
+        parts = [case] if nprocs == 1 else [case / "processor0", case / "processor1"]
+        found = [diffagg.read_cloud(part, "0.003", "lammps") for part in parts]
+        clouds.append(np.vstack([np.hstack([c.positions, c.velocities]) for c in found]))
+    serial, parallel = (c[np.lexsort(np.round(c[:, :3], 6).T)] for c in clouds)
+    assert serial.shape == (8, 6)
+    assert np.allclose(parallel, serial, rtol=0, atol=1e-12)
 
 
 def test_x_cloud_is_what_lammps_holds(tmp_path: Path) -> None:
