@@ -81,29 +81,50 @@ def test_coupling_off_is_lammps_alone(tmp_path: Path) -> None:
         assert np.all(np.abs(a[step][:, 1:] - b[step][:, 1:]) <= 1e-13 * scale), step
 
 
-def _terminal_slip(d: float, rho_p: float, rho: float, mu: float, g: float, eps: float) -> float:
-    """The slip at which DPMFoam's ErgunWenYu drag (alpha >= 0.8: Wen-Yu) carries m g."""
+def _drag_k(model: str, d: float, eps: float, s: float, rho: float, mu: float) -> float:
+    """K [kg/s] of f = K (u - v) from each model's published formula, per particle."""
     vp = math.pi / 6 * d**3
-
-    def k(s: float) -> float:
-        re = eps * rho * s * d / mu
-        cd_re = 24 * (1 + 0.15 * re**0.687) if re <= 1000 else 0.44 * re
+    re = rho * s * d / mu
+    if model == "ErgunWenYu":  # DPMFoam's, the Wen-Yu branch (alpha >= 0.8)
+        cd_re = 24 * (1 + 0.15 * (eps * re) ** 0.687) if eps * re <= 1000 else 0.44 * eps * re
         return vp * 0.75 * cd_re * mu * eps**-2.65 / (eps * d**2)
+    if model == "DiFelice":  # Di Felice (1994), Re of the interstitial slip
+        re_e = eps * re
+        cd = (0.63 + 4.8 / math.sqrt(re_e)) ** 2
+        chi = 3.7 - 0.65 * math.exp(-((1.5 - math.log10(re_e)) ** 2) / 2)
+        return cd * rho * math.pi * d**2 * s * eps ** (2 - chi) / 8
+    # Syamlal & O'Brien (1988): beta V_p / (1 - eps)
+    a = eps**4.14
+    b = 0.8 * eps**1.28 if eps <= 0.85 else eps**2.65
+    vr = 0.5 * (a - 0.06 * re + math.sqrt((0.06 * re) ** 2 + 0.12 * re * (2 * b - a) + a**2))
+    cd = (0.63 + 4.8 * math.sqrt(vr / re)) ** 2
+    return 0.75 * vp * eps * rho * s * cd / (vr**2 * d)
 
-    lo, hi = 0.0, 100.0
+
+def _terminal_slip(
+    model: str, d: float, rho_p: float, rho: float, mu: float, g: float, eps: float
+) -> float:
+    """The slip at which the model's drag carries the sphere's weight m g (bisection)."""
+    weight = rho_p * math.pi / 6 * d**3 * g
+    lo, hi = 1e-9, 100.0
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if k(mid) * mid < rho_p * vp * g else (lo, mid)
+        lo, hi = (mid, hi) if _drag_k(model, d, eps, mid, rho, mu) * mid < weight else (lo, mid)
     return 0.5 * (lo + hi)
 
 
 @pytest.mark.parametrize(
-    ("re", "nu", "gravity", "end"),
-    [(0.1, 1e-4, 9.26, 0.015), (50, 1e-5, 144.0, 0.03)],
-    ids=["Re0.1", "Re50"],
+    ("model", "re", "nu", "gravity", "end"),
+    [
+        ("ErgunWenYu", 0.1, 1e-4, 9.26, 0.015),
+        ("ErgunWenYu", 50, 1e-5, 144.0, 0.03),
+        ("DiFelice", 50, 1e-5, 144.0, 0.03),
+        ("SyamlalOBrien", 50, 1e-5, 144.0, 0.03),
+    ],
+    ids=["ErgunWenYu-Re0.1", "ErgunWenYu-Re50", "DiFelice-Re50", "SyamlalOBrien-Re50"],
 )
 def test_one_sphere_reaches_the_drag_laws_terminal_velocity(
-    tmp_path: Path, re: float, nu: float, gravity: float, end: float
+    tmp_path: Path, model: str, re: float, nu: float, gravity: float, end: float
 ) -> None:
     """A sphere settling in a quiescent column: its slip at the end is the law's within 1 %."""
     d, rho_p, rho = 1e-3, 2000.0, 1000.0
@@ -124,7 +145,7 @@ timestep 1e-5
         end=end,
         write=steps,
         nu=nu,
-        coupling={"pressureGradient": "false"},
+        coupling={"drag": model, "pressureGradient": "false"},
         aggregate={"cloud": "lammps", "bandwidth": 6, "smoothing": "none"},
     )
     run(case)
@@ -135,7 +156,7 @@ timestep 1e-5
     alpha = diffagg.read_field(case, time, "alpha.water")[host]
     u = diffagg.read_field(case, time, "U.water")[host]
     slip = float(np.linalg.norm(u - cloud.velocities[0]))
-    expected = _terminal_slip(d, rho_p, rho, rho * nu, gravity, alpha)
+    expected = _terminal_slip(model, d, rho_p, rho, rho * nu, gravity, alpha)
     assert abs(rho * slip * d / (rho * nu) - re) < 0.2 * re  # the Reynolds number aimed at
     assert abs(slip - expected) < 0.01 * expected, (slip, expected)
 

@@ -200,6 +200,12 @@ Foam::lammpsEngine::~lammpsEngine()
     if (lmp_)
     {
         lammps_close(lmp_);
+
+        // Serial: LAMMPS started MPI (lammps_open_no_mpi), so it ends it
+        if (!Pstream::parRun())
+        {
+            lammps_mpi_finalize();
+        }
     }
 }
 
