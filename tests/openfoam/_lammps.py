@@ -46,10 +46,10 @@ def block_mesh(
         patches = """walls { type wall; faces ((0 3 2 1) (4 5 6 7) (0 4 7 3) (1 2 6 5) (0 1 5 4)
             (3 7 6 2)); }"""
     text = (case / "system" / "blockMeshDict").read_text()
-    head = text[: text.index("convertToMeters")]
+    head = text[: text.index("scale")]
     (case / "system" / "blockMeshDict").write_text(
         head
-        + f"""convertToMeters 1;
+        + f"""scale 1;
 vertices ((0 0 0) ({lx} 0 0) ({lx} {ly} 0) (0 {ly} 0)
     (0 0 {lz}) ({lx} 0 {lz}) ({lx} {ly} {lz}) (0 {ly} {lz}));
 blocks (hex (0 1 2 3 4 5 6 7) ({n[0]} {n[1]} {n[2]}) simpleGrading (1 1 1));

@@ -21,7 +21,7 @@ import pytest
 import diffagg
 
 from ._helpers import run_logged
-from ._lammps import SOLVER, log_values, make_case, read_dump, run, run_failing
+from ._lammps import SOLVER, TUTORIAL, log_values, make_case, read_dump, run, run_failing
 
 pytestmark = pytest.mark.skipif(shutil.which("lmp") is None, reason="Debian's lammps not installed")
 
@@ -297,6 +297,28 @@ def test_x_cloud_is_what_lammps_holds(tmp_path: Path) -> None:
     assert np.allclose(cloud.diameters, 1e-3)
     assert np.all(cloud.forces[:, 2] > 0)  # buoyancy and drag, upward
     assert (case / "0.002" / "lammps.restart").is_file()
+
+
+def test_restart_from_a_written_time_continues_the_run(tmp_path: Path) -> None:
+    """The tutorial's script stopped at a written time and continued from its LAMMPS restart
+    file ends where the run straight through ends (to the fields' written precision)."""
+    through = tmp_path / "through"
+    shutil.copytree(TUTORIAL, through)
+    shutil.copytree(through / "0.orig", through / "0")
+    control = through / "system" / "controlDict"
+    text = control.read_text().replace("endTime         1;", "endTime 0.004;")
+    text = text.replace("writeInterval   1000;", "writeInterval 20;")
+    control.write_text(text.replace("writePrecision  12;", "writePrecision 17;"))
+    run(through)
+    restarted = tmp_path / "restarted"
+    shutil.copytree(through, restarted, ignore=shutil.ignore_patterns("0.004", "log.*"))
+    run(restarted, mesh=False)
+    assert "LAMMPS restart file" in (restarted / f"log.{SOLVER}").read_text()
+    a = diffagg.read_cloud(through, "0.004", "lammps")
+    b = diffagg.read_cloud(restarted, "0.004", "lammps")
+    assert np.abs(a.positions[:, 2] - 0.03).max() > 1e-5  # the atoms moved after the restart
+    assert np.allclose(b.positions, a.positions, rtol=0, atol=1e-12)
+    assert np.allclose(b.velocities, a.velocities, rtol=0, atol=1e-10)
 
 
 #: one sphere in the middle of the column

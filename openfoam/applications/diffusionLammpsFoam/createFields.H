@@ -106,7 +106,26 @@ const xCloudWriter xCloud(runTime, xCloudName);
 
 Info<< "Starting LAMMPS on the input script " << inputScript
     << " (log: " << caseDir/"log.lammps" << ")" << nl << endl;
-lammpsEngine lammps(inputScript, caseDir/"log.lammps", lammpsGroup);
+// Continuing from a written time: the LAMMPS restart file written there
+fileName lammpsRestart;
+{
+    const fileName file
+    (
+        caseDir/runTime.timeName()/"lammps.restart"
+    );
+    if (isFile(file))
+    {
+        lammpsRestart = file;
+        Info<< "LAMMPS restart file " << file << " (variable restart)" << endl;
+    }
+}
+lammpsEngine lammps
+(
+    inputScript,
+    caseDir/"log.lammps",
+    lammpsGroup,
+    lammpsRestart
+);
 {
     const boundBox meshBb(mesh.bounds());
     const boundBox box(lammps.box());
@@ -160,10 +179,30 @@ vectorField atomX, atomV, atomF;
 scalarField atomD;
 labelList atomId;
 
-// Alpha of the carrier from the atoms at the start
+// Alpha of the carrier from the atoms at the start; a run continued from a
+// written time keeps the alpha written there (the one its last step used,
+// from the atoms before that step's DEM run), so that ddt(alphac) of the next
+// step is the uninterrupted run's
 {
+    const bool alphacRead
+    (
+        IOobject
+        (
+            alphac.name(),
+            runTime.timeName(),
+            mesh,
+            IOobject::MUST_READ
+        ).typeHeaderOk<volScalarField>(true)
+    );
+    const volScalarField alphacWritten("alphacWritten", alphac);
+
     #include "locateAtoms.H"
     #include "updateAlphac.H"
+
+    if (alphacRead)
+    {
+        alphac = alphacWritten;
+    }
 }
 
 #include "createFluidTurbulence.H"

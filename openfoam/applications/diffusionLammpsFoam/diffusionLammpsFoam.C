@@ -56,8 +56,10 @@ Usage
         .. step .. s
     \endverbatim
     At each write time the atoms as the x cloud <time>/lagrangian/<cloud>
-    and a LAMMPS restart file <time>/lammps.restart; at the end the JSON
-    summary diffusionLammpsFoam.json in the case.
+    and a LAMMPS restart file <time>/lammps.restart (in the case, not in
+    processor<N>); at the end the JSON summary diffusionLammpsFoam.json in
+    the case.  A run started from a written time with lammps.restart gives
+    the script the variables restarting (1; else 0) and restart (the file).
 
 \*---------------------------------------------------------------------------*/
 
@@ -152,7 +154,15 @@ int main(int argc, char *argv[])
         {
             lammps.atoms(atomX, atomV, atomD, atomId);
             xCloud.write(atomId, atomX, atomD, atomV, atomF);
-            lammps.writeRestart(runTime.timePath()/"lammps.restart");
+            // In the case's own time folder (LAMMPS's first rank writes it)
+            if (Pstream::master())
+            {
+                mkDir(caseDir/runTime.timeName());
+            }
+            lammps.writeRestart
+            (
+                caseDir/runTime.timeName()/"lammps.restart"
+            );
         }
         runTime.write();
 

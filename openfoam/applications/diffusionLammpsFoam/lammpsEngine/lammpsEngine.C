@@ -34,12 +34,13 @@ namespace
 std::string forwardScript;
 std::string forwardLog;
 bool forwardActive = false;
+bool forwardMaster = true;
 
 //- At exit while LAMMPS runs (LAMMPS ended the process on an error): the
 //  ERROR and Last command lines of its log to stderr
 void forwardLammpsError()
 {
-    if (!forwardActive)
+    if (!forwardActive || !forwardMaster)
     {
         return;
     }
@@ -108,7 +109,8 @@ Foam::lammpsEngine::lammpsEngine
 (
     const fileName& script,
     const fileName& log,
-    const word& group
+    const word& group,
+    const fileName& restart
 )
 :
     lmp_(nullptr),
@@ -116,7 +118,8 @@ Foam::lammpsEngine::lammpsEngine
     log_(log),
     group_(group),
     fixId_("diffusionLammpsFoam_fluid"),
-    nRun_(0)
+    nRun_(0),
+    setup_(true)
 {
     if (!isFile(script_))
     {
@@ -127,13 +130,16 @@ Foam::lammpsEngine::lammpsEngine
     }
 
     std::string logArg(log_);
+    std::string restartArg(restart.empty() ? "none" : restart.c_str());
     const char* args[] =
         {"diffusionLammpsFoam", "-log", logArg.c_str(), "-screen", "none",
-         "-nocite"};
-    const int nArgs = 6;
+         "-nocite", "-var", "restart", restartArg.c_str(),
+         "-var", "restarting", restart.empty() ? "0" : "1"};
+    const int nArgs = 12;
 
     forwardScript = script_;
     forwardLog = log_;
+    forwardMaster = Pstream::master();
     static bool registered = false;
     if (!registered)
     {
@@ -313,24 +319,35 @@ void Foam::lammpsEngine::setForce(const vectorField& f)
     {
         fail("the fix " + fixId_ + " has no force array");
     }
+    // A run without setup (pre no) starts from the forces of the last
+    // step, which hold the previous fluid force: swap it for the new one
+    // there too, so that the first half-kick uses it (as a setup would)
+    double** fa = setup_ ? nullptr : atom2("f");
     forAll(f, i)
     {
-        fe[i][0] = f[i].x();
-        fe[i][1] = f[i].y();
-        fe[i][2] = f[i].z();
+        for (direction d = 0; d < 3; ++d)
+        {
+            if (fa)
+            {
+                fa[i][d] += f[i][d] - fe[i][d];
+            }
+            fe[i][d] = f[i][d];
+        }
     }
 }
 
 
 void Foam::lammpsEngine::run(const label n)
 {
-    // The first run sets LAMMPS up (neighbour lists, forces); later ones
+    // The first run, and the first after a restart file was written (which
+    // re-neighbours), set LAMMPS up (neighbour lists, forces); the others
     // continue without a new setup, so that a sequence of runs is one run
     command
     (
         "run " + std::to_string(n)
-      + (nRun_ ? " pre no post no" : " post no")
+      + (setup_ ? " post no" : " pre no post no")
     );
+    setup_ = false;
     nRun_ += n;
 }
 
@@ -338,6 +355,7 @@ void Foam::lammpsEngine::run(const label n)
 void Foam::lammpsEngine::writeRestart(const fileName& file)
 {
     command("write_restart " + file);
+    setup_ = true;
 }
 
 

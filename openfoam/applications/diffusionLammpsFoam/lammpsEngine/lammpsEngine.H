@@ -22,6 +22,12 @@ Description
     whose force array receives the fluid's force on each local atom, and
     advances LAMMPS by "run N pre no post no" per fluid step.
 
+    A run that starts from a written time whose folder holds lammps.restart
+    (written by writeRestart at every write time) gives the script the
+    index variables restarting = 1 and restart = that file (else 0 and
+    none); the script continues from it with, e.g.,
+        if "${restarting}" then "read_restart ${restart}" "jump SELF model"
+
     The Debian library is built without C++ exceptions: an error in the
     script ends the process inside LAMMPS (exit code 1).  LAMMPS writes the
     message to its log file (log.lammps in the case), and an exit handler
@@ -71,6 +77,9 @@ class lammpsEngine
         //- Steps run so far by the solver
         label nRun_;
 
+        //- The next run sets LAMMPS up (pre yes)
+        bool setup_;
+
 
     // Private Member Functions
 
@@ -89,13 +98,17 @@ public:
 
     // Constructors
 
-        //- Open LAMMPS on the solver's ranks, run the input script, check
-        //  units si, atom_style sphere, at least one atom, and add the fix
+        //- Open LAMMPS on the solver's ranks with the index variables
+        //  restart (the restart file to continue from, or none) and
+        //  restarting (1 or 0), run the
+        //  input script, check units si, atom_style sphere, at least one
+        //  atom, and add the fix
         lammpsEngine
         (
             const fileName& script,
             const fileName& log,
-            const word& group
+            const word& group,
+            const fileName& restart
         );
 
         //- No copy construct
@@ -138,7 +151,10 @@ public:
         //- Local atoms in the coupled group
         boolList inGroup() const;
 
-        //- Set the fix's force on each local atom [N]
+        //- Set the fix's force on each local atom [N]; before a run
+        //  without setup, the atoms' force of the last step gets the
+        //  change too, so that the new force acts from the run's first
+        //  half-kick
         void setForce(const vectorField& f);
 
         //- Advance LAMMPS by n steps (the first run does LAMMPS's setup)
