@@ -284,6 +284,13 @@ def test_two_ranks_agree_with_serial(tmp_path: Path) -> None:
     serial, parallel = (c[np.lexsort(np.round(c[:, :3], 6).T)] for c in clouds)
     assert serial.shape == (8, 6)
     assert np.allclose(parallel, serial, rtol=0, atol=1e-12)
+    # the parts are a decomposed x cloud: the utility aggregates it on the same 2 ranks
+    shutil.copy(case / "constant" / "diffusionAggregateDict", case / "system")
+    mpi = ["mpirun", "-np", "2", "-x", "PATH", "-x", "LD_LIBRARY_PATH"]
+    cmd = [*mpi, "diffusionAggregate", "-parallel", "-time", "0.003"]
+    run_logged(cmd, case, "log.diffusionAggregate")
+    summary = diffagg.read_summary(case, "0.003")
+    assert summary["particles"]["located"] == 8 and summary["particles"]["decomposed"] == 1
 
 
 def test_x_cloud_is_what_lammps_holds(tmp_path: Path) -> None:
