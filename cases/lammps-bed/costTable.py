@@ -1,6 +1,6 @@
 """The cost split of diffusionLammpsFoam runs, from their per-step ``cost:`` log lines.
 
-    python3 costTable.py log.1 log.2 ...   # a Markdown table, the first step left out
+python3 costTable.py log.1 log.2 ...   # a Markdown table, the first step left out
 """
 
 import re
@@ -12,7 +12,9 @@ PARTS = ["DEM", "locate+exchange", "aggregation", "interpolation", "fluid", "ste
 def costs(log: str) -> dict[str, float]:
     """Sums over the steps (the first, with LAMMPS's setup, left out) of each part [s]."""
     rows = []
-    for line in open(log):
+    with open(log) as f:
+        lines = f.readlines()
+    for line in lines:
         if line.startswith("cost: "):
             rows.append({k: float(v) for k, v in re.findall(r"([A-Za-z+]+) ([0-9.eE+-]+)", line)})
     rows = rows[1:]
@@ -20,7 +22,8 @@ def costs(log: str) -> dict[str, float]:
 
 
 def ranks(log: str) -> int:
-    m = re.search(r"^nProcs\s*:\s*(\d+)", open(log).read(), re.M)
+    with open(log) as f:
+        m = re.search(r"^nProcs\s*:\s*(\d+)", f.read(), re.MULTILINE)
     return int(m.group(1)) if m else 1
 
 
@@ -32,5 +35,7 @@ for n, c in runs:
     cells = " | ".join(f"{c[p]:.3f}" for p in PARTS)
     print(f"| {n} | {c['steps']} | {cells} | {100 * coupling / c['step']:.1f} % |")
 if len(runs) > 1:
-    print(f"\nspeed-up of {runs[-1][0]} ranks over {runs[0][0]}: "
-          f"{runs[0][1]['step'] / runs[-1][1]['step']:.2f}x (wall time per step)")
+    print(
+        f"\nspeed-up of {runs[-1][0]} ranks over {runs[0][0]}: "
+        f"{runs[0][1]['step'] / runs[-1][1]['step']:.2f}x (wall time per step)"
+    )

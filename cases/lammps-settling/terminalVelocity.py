@@ -20,8 +20,8 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
 HERE = Path(__file__).resolve().parent
 D, RHO_P, RHO = 1e-3, 2000.0, 1000.0
@@ -66,7 +66,9 @@ def run(work: Path, nu: float, g: float, end: float) -> tuple[np.ndarray, np.nda
     set_key(case / "constant" / "lammpsCouplingDict", "pressureGradient", "false")
     set_key(case / "constant" / "diffusionAggregateDict", "smoothing", "none")
     script = (case / "in.settling").read_text()
-    script = script[: script.index("# 8 spheres")] + f"""create_atoms 1 single 0.0025 0.0025 0.037 units box
+    script = (
+        script[: script.index("# 8 spheres")]
+        + f"""create_atoms 1 single 0.0025 0.0025 0.037 units box
 set type 1 diameter {D}
 set type 1 density {RHO_P}
 pair_style gran/hooke/history 200 NULL 50 NULL 0.5 0
@@ -77,6 +79,7 @@ fix gravity all gravity {g} vector 0 0 -1
 timestep 1e-5
 dump one all custom 10 dump.one id vz
 """
+    )
     (case / "in.settling").write_text(script)
     for cmd in (["blockMesh"], ["diffusionLammpsFoam"]):
         with open(case / f"log.{cmd[0]}", "w") as log:
@@ -84,14 +87,18 @@ dump one all custom 10 dump.one id vz
     lines = (case / "dump.one").read_text().splitlines()
     steps = np.array([int(lines[i + 1]) for i in range(0, len(lines), 10)])
     vz = np.array([float(lines[i + 9].split()[1]) for i in range(0, len(lines), 10)])
-    alpha = re.search(r"internalField\s+nonuniform List<scalar>\s*\d+\s*\(([^)]*)\)",
-                      (case / f"{end:g}" / "alpha.water").read_text())
+    alpha = re.search(
+        r"internalField\s+nonuniform List<scalar>\s*\d+\s*\(([^)]*)\)",
+        (case / f"{end:g}" / "alpha.water").read_text(),
+    )
     eps = min(float(v) for v in alpha.group(1).split())
     return steps * 1e-5, -vz, eps
 
 
 def main() -> None:
-    out = Path(sys.argv[1]) if len(sys.argv) > 1 else HERE.parents[1] / "docs" / "lammps-terminal.png"
+    out = (
+        Path(sys.argv[1]) if len(sys.argv) > 1 else HERE.parents[1] / "docs" / "lammps-terminal.png"
+    )
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.5))
     print("| Re | eps of the cell | law slip [m/s] | final |v| [m/s] | difference |")
     print("|---|---|---|---|---|")
