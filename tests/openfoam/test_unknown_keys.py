@@ -4,7 +4,9 @@ file is written. (The function object: test_function_object; diffusionDPMFoam: t
 
 from __future__ import annotations
 
+import os
 import re
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -134,3 +136,24 @@ def test_every_openfoam_solver_key_is_accepted(case: Path) -> None:
         {**BASE, "smoothing": "implicitEuler", "solver": solver},
     )
     diffagg.run_application(case, "diffusionAggregate")
+
+
+def test_list_models_names_what_the_utility_has(tmp_path: Path) -> None:
+    """``diffusionAggregate -listModels`` (run outside any case) lists the seeding and smoothing
+    models this build selects and the dictionary's keys, which are diffagg.AggregateSettings'."""
+    env = dict(os.environ)
+    env.update(diffagg.apply_foam_environment())
+    r = subprocess.run(
+        ["diffusionAggregate", "-listModels"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+    )
+    lines = dict(line.split(":", 1) for line in r.stdout.splitlines() if ":" in line)
+    listed = {k.strip(): v.split() for k, v in lines.items()}
+    assert {"centroid", "firstMoment", "gaussianKernel"} <= set(listed["seeding"])
+    assert {"auto", "chebyshev", "richardson", "implicitEuler", "none"} <= set(listed["smoothing"])
+    assert set(listed["keys"]) == set(diffagg.AggregateSettings.key_names())
+    assert list(tmp_path.iterdir()) == []

@@ -14,7 +14,7 @@ IOdictionary aggregateDict
 );
 
 // Its keys, and interpolation (particleSampling's)
-coarseGraining aggregator(mesh, aggregateDict, wordList({"interpolation"}));
+coarseGraining aggregator(mesh, aggregateDict, samplingKeys);
 
 particleSampling sampling(mesh, aggregateDict);
 

@@ -44,6 +44,10 @@ Usage
       - \par -time \<ranges\>, -latestTime, -noZero
         Select times (default: every time that holds the cloud)
 
+      - \par -listModels
+        Print the seeding and smoothing models and the dictionary keys this
+        build has ("seeding: ...", "smoothing: ...", "keys: ..."), then exit
+
       - \par -recover
         Only finish what an interrupted run left: publish its outputs if
         it had committed them, else restore or remove them (every run
@@ -65,8 +69,41 @@ Usage
 // The postProcessing folder of the summaries and of the output transaction
 static const Foam::word outputOwner("diffusionAggregate");
 
+// The keys of the aggregation dictionary that particleSampling reads
+static const Foam::wordList samplingKeys({"interpolation"});
+
+// The models and keys this build has, one line each ("seeding: ..."), for
+// tools that ask the utility (no case needed)
+static void listModels()
+{
+    const auto line = [](const char* what, wordList names)
+    {
+        Foam::sort(names);
+        std::cout << what << ":";
+        for (const word& n : names)
+        {
+            std::cout << " " << n;
+        }
+        std::cout << std::endl;
+    };
+    line("seeding", seedingModel::dictionaryConstructorTablePtr_->toc());
+    line("smoothing", smoothingModel::dictionaryConstructorTablePtr_->toc());
+    wordList keys(coarseGraining::dictKeys());
+    keys.append(samplingKeys);
+    line("keys", keys);
+}
+
+
 int main(int argc, char *argv[])
 {
+    for (int i = 1; i < argc; ++i)
+    {
+        if (std::string(argv[i]) == "-listModels")
+        {
+            listModels();
+            return 0;
+        }
+    }
     argList::addNote
     (
         "Diffusion-based aggregation of a particle cloud onto the mesh:"
@@ -81,6 +118,12 @@ int main(int argc, char *argv[])
         "Alternative diffusionAggregateDict (default: system/)"
     );
 
+    argList::addBoolOption
+    (
+        "listModels",
+        "List the seeding and smoothing models and the dictionary's keys"
+        " this build has, then exit (no case needed)"
+    );
     argList::addBoolOption
     (
         "recover",

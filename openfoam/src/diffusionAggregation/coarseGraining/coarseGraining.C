@@ -11,6 +11,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "coarseGraining.H"
+#include "compensatedSum.H"
 #include "dictionaryKeys.H"
 #include "particleCloud.H"
 #include "zeroGradientFvPatchFields.H"
@@ -36,72 +37,6 @@ namespace Foam
 static List<scalar> toList(const vector& v)
 {
     return List<scalar>({v.x(), v.y(), v.z()});
-}
-
-// Compensated (Neumaier) running sum of this rank's values
-class runningSum
-{
-    scalar sum_ = 0;
-    scalar c_ = 0;
-
-public:
-
-    void add(const scalar v)
-    {
-        const scalar t = sum_ + v;
-        c_ += (mag(sum_) >= mag(v)) ? (sum_ - t) + v : (v - t) + sum_;
-        sum_ = t;
-    }
-
-    //- The sum over all ranks, compensated too
-    scalar total() const
-    {
-        List<scalar> parts(Pstream::nProcs(), Zero);
-        parts[Pstream::myProcNo()] = sum_ + c_;
-        Pstream::gatherList(parts);
-        Pstream::scatterList(parts);
-        runningSum all;
-        for (const scalar v : parts)
-        {
-            all.add(v);
-        }
-        return all.sum_ + all.c_;
-    }
-};
-
-// Compensated sum over all ranks: the conservation checks must measure
-// round-off, not the error of a naive sum over 10^6 cells.
-// Values: a list of scalars or a particleAmount.
-template<class Values>
-static scalar compensatedSum(const Values& values)
-{
-    runningSum s;
-    for (label i = 0; i < values.size(); ++i)
-    {
-        s.add(values[i]);
-    }
-    return s.total();
-}
-
-static scalar accurateSum(const UList<scalar>& values)
-{
-    return compensatedSum(values);
-}
-
-static scalar accurateSum(const particleAmount& values)
-{
-    return compensatedSum(values);
-}
-
-static vector accurateSum(const UList<vector>& values)
-{
-    const vectorField v(values);
-    return vector
-    (
-        accurateSum(v.component(0)()),
-        accurateSum(v.component(1)()),
-        accurateSum(v.component(2)())
-    );
 }
 
 // A keyword with two allowed words: false for the default, true for the
@@ -241,9 +176,9 @@ Foam::wordList Foam::coarseGraining::dictKeys()
     wordList keys
     ({
         "cloud", "cloudFormat", "outputs", "outsideParticles", "cellSearch",
-        "bandwidth", "bandwidthMode", "diameter", "perCellBandwidth",
         "alphaMin", "packingLimit"
     });
+    keys.append(bandwidth::dictKeys());
     keys.append(seedingModel::dictKeys());
     keys.append(smoothingModel::dictKeys());
     return keys;
@@ -269,10 +204,7 @@ Foam::coarseGraining::coarseGraining
     autoOutputs_(!dict.found("outputs")),
     dropOutside_(false),
     octreeOnly_(false),
-    bandwidth_(dict.get<scalar>("bandwidth")),
-    relative_(true),
-    useMaxDiameter_(false),
-    perCell_(dict.getOrDefault<bool>("perCellBandwidth", false)),
+    bandwidth_(dict),
     alphaMin_(dict.getOrDefault<scalar>("alphaMin", 1e-12)),
     packingLimit_(dict.getOrDefault<scalar>("packingLimit", 0.64)),
     haveStencil_(false),
@@ -317,23 +249,6 @@ Foam::coarseGraining::coarseGraining
     dropOutside_ = twoWay(dict, "outsideParticles", "error", "drop");
     octreeOnly_ = twoWay(dict, "cellSearch", "auto", "octree");
 
-    if (!(bandwidth_ > 0) || !std::isfinite(bandwidth_))
-    {
-        FatalIOErrorInFunction(dict)
-            << "bandwidth must be > 0, got " << bandwidth_
-            << exit(FatalIOError);
-    }
-
-    relative_ = !twoWay(dict, "bandwidthMode", "relative", "absolute");
-    useMaxDiameter_ = twoWay(dict, "diameter", "mean", "max");
-
-    if (perCell_ && !relative_)
-    {
-        FatalIOErrorInFunction(dict)
-            << "perCellBandwidth needs bandwidthMode relative"
-            << exit(FatalIOError);
-    }
-
     if (!(alphaMin_ >= 0))
     {
         FatalIOErrorInFunction(dict)
@@ -355,77 +270,9 @@ Foam::tmp<Foam::surfaceScalarField> Foam::coarseGraining::diffusivity
     dictionary& summary
 ) const
 {
-    const label nParticles = returnReduce(d.size(), sumOp<label>());
-    const scalar dMean = nParticles ? gSum(d)/nParticles : 0;
-    const scalar dMax = nParticles ? gMax(d) : 0;
-    const scalar dRef = useMaxDiameter_ ? dMax : dMean;
-
-    const scalar b = relative_ ? bandwidth_*dRef : bandwidth_;
-
     dictionary bw;
-    bw.add("mode", word(relative_ ? "relative" : "absolute"));
-    bw.add("value", bandwidth_);
-    bw.add("dMean", dMean);
-    bw.add("dMax", dMax);
-    bw.add("b", b);
-    bw.add("tau", 1.0);
-    bw.add("D", sqr(b)/4);
-    bw.add("perCell", word(perCell_ ? "true" : "false"));
-
-    volScalarField D
-    (
-        IOobject
-        (
-            "coarseGraining:D",
-            mesh_.time().timeName(),
-            mesh_,
-            IOobject::NO_READ,
-            IOobject::NO_WRITE,
-            false
-        ),
-        mesh_,
-        dimensionedScalar("D", dimViscosity, sqr(b)/4),
-        zeroGradientFvPatchScalarField::typeName
-    );
-
-    if (perCell_)
-    {
-        // Volume-weighted mean diameter of each cell's particles
-        scalarField sumV(mesh_.nCells(), Zero);
-        scalarField sumVd(mesh_.nCells(), Zero);
-        forAll(cells, i)
-        {
-            const scalar v = pow3(d[i]);
-            sumV[cells[i]] += v;
-            sumVd[cells[i]] += v*d[i];
-        }
-        forAll(sumV, celli)
-        {
-            if (sumV[celli] > 0)
-            {
-                D[celli] = sqr(bandwidth_*sumVd[celli]/sumV[celli])/4;
-            }
-        }
-        D.correctBoundaryConditions();
-        bw.add("bMin", 2*sqrt(gMin(D.primitiveField())));
-        bw.add("bMax", 2*sqrt(gMax(D.primitiveField())));
-    }
-
-    // Past D*tau ~ 10 L^2 (L the domain's diagonal) the field is uniform
-    // to round-off, while the implicit matrix becomes singular: cap it
-    const scalar Dcap = 10*magSqr(mesh_.bounds().span());
-    label nCapped = 0;
-    forAll(D, celli)
-    {
-        if (D[celli] > Dcap)
-        {
-            D[celli] = Dcap;
-            ++nCapped;
-        }
-    }
-    D.correctBoundaryConditions();
-    bw.add("DCap", Dcap);
-    bw.add("cappedCells", returnReduce(nCapped, sumOp<label>()));
+    const tmp<volScalarField> tD(bandwidth_.diffusivity(mesh_, cells, d, bw));
+    const volScalarField& D = tD();
 
     // A new diffusivity: operators cached for the old one are stale.  The
     // same one (the next time of a series, a solver's next step): they
@@ -718,225 +565,132 @@ void Foam::coarseGraining::seedCellForce(const vectorField& cellForce)
 }
 
 
-void Foam::coarseGraining::finish
+Foam::labelList Foam::coarseGraining::smoothSeeds
 (
-    const labelUList& cells,
-    const scalarField& d,
-    runSummary& summary
+    const surfaceScalarField& Df,
+    scalar& clipped
 )
 {
-    clockTime clock;
-
-    scalarField& alpha = alphaSeed_;
-    vectorField& momentum = momentumSeed_;
-    vectorField& force = forceSeed_;
-    const bool doU = seededU_;
-    const bool doF = seededF_;
-
-    // Smooth
-    dictionary fields;
-    const label nParticles = returnReduce(d.size(), sumOp<label>());
-    DfPtr_.reset(diffusivity(cells, d, summary).ptr());
-    const surfaceScalarField& Df = DfPtr_();
-
     // alpha, the momentum and the force components smoothed together (the
     // explicit integrators read each face once per stage for all of them)
-    label nIter = 0;
-    label nIterU = 0;
-    label nIterF = 0;
-    scalar clipped = 0;
-    if (nParticles)
+    const bool doU = seededU_;
+    const bool doF = seededF_;
+    PtrList<scalarField> parts(6);
+    UPtrList<scalarField> fields(7);
+    label nf = 0;
+    fields.set(nf++, &alphaSeed_);
+    for (direction c = 0; c < vector::nComponents; ++c)
     {
-        PtrList<scalarField> parts(6);
-        UPtrList<scalarField> fields(7);
-        label nf = 0;
-        fields.set(nf++, &alpha);
-        for (direction c = 0; c < vector::nComponents; ++c)
+        if (doU)
         {
-            if (doU)
-            {
-                parts.set(c, new scalarField(momentum.component(c)));
-                fields.set(nf++, &parts[c]);
-            }
-        }
-        for (direction c = 0; c < vector::nComponents; ++c)
-        {
-            if (doF)
-            {
-                parts.set(3 + c, new scalarField(force.component(c)));
-                fields.set(nf++, &parts[3 + c]);
-            }
-        }
-        fields.resize(nf);
-        const labelList it(smoothTogether(fields, Df));
-        nIter = it[0];
-        label j = 1;
-        for (direction c = 0; c < vector::nComponents; ++c)
-        {
-            if (doU)
-            {
-                momentum.replace(c, parts[c]);
-                nIterU += it[j++];
-            }
-        }
-        for (direction c = 0; c < vector::nComponents; ++c)
-        {
-            if (doF)
-            {
-                force.replace(c, parts[3 + c]);
-                nIterF += it[j++];
-            }
-        }
-
-        // A monotone scheme cannot make negatives: any are linear-solver
-        // round-off.  Remove them conservatively (scale the positive part).
-        if (smoothing_->monotone())
-        {
-            const scalarField& V = mesh_.V().field();
-            clipped = -gSum(V*min(alpha, scalar(0)));
-            if (clipped > 0)
-            {
-                const scalar positive = gSum(V*max(alpha, scalar(0)));
-                alpha = max(alpha, scalar(0))*((positive - clipped)/positive);
-            }
+            parts.set(c, new scalarField(momentumSeed_.component(c)));
+            fields.set(nf++, &parts[c]);
         }
     }
-    if (nParticles)
+    for (direction c = 0; c < vector::nComponents; ++c)
     {
-        // What the smoothing picked for this diffusivity (auto) and did
-        dictionary choice;
-        smoothing_->describe(choice);
-        if (choice.size())
+        if (doF)
         {
-            summary.add("smoothingChoice", choice);
-            if (choice.found("reason"))
-            {
-                Info<< "    smoothing: " << choice.get<word>("model") << ", "
-                    << choice.get<string>("reason").c_str() << endl;
-            }
+            parts.set(3 + c, new scalarField(forceSeed_.component(c)));
+            fields.set(nf++, &parts[3 + c]);
         }
     }
-    {
-        dictionary a;
-        report(a, alpha, volumeSum_, volumeSum_);
-        a.add("iterations", nIter);
-        a.add("solverNegativesRemoved", clipped);
+    fields.resize(nf);
+    const labelList it(smoothTogether(fields, Df));
 
+    // Iterations of alpha, of U's components and of F's
+    labelList nIter(3, Zero);
+    nIter[0] = it[0];
+    label j = 1;
+    for (direction c = 0; c < vector::nComponents; ++c)
+    {
+        if (doU)
+        {
+            momentumSeed_.replace(c, parts[c]);
+            nIter[1] += it[j++];
+        }
+    }
+    for (direction c = 0; c < vector::nComponents; ++c)
+    {
+        if (doF)
+        {
+            forceSeed_.replace(c, parts[3 + c]);
+            nIter[2] += it[j++];
+        }
+    }
+
+    // A monotone scheme cannot make negatives: any are linear-solver
+    // round-off.  Remove them conservatively (scale the positive part).
+    clipped = 0;
+    if (smoothing_->monotone())
+    {
+        scalarField& alpha = alphaSeed_;
         const scalarField& V = mesh_.V().field();
-        scalar aboveVolume = 0;
-        label nAbove = 0;
-        forAll(alpha, i)
+        clipped = -gSum(V*min(alpha, scalar(0)));
+        if (clipped > 0)
         {
-            if (alpha[i] > packingLimit_)
-            {
-                ++nAbove;
-                aboveVolume += (alpha[i] - packingLimit_)*V[i];
-            }
+            const scalar positive = gSum(V*max(alpha, scalar(0)));
+            alpha = max(alpha, scalar(0))*((positive - clipped)/positive);
         }
-        dictionary above;
-        above.add("limit", packingLimit_);
-        above.add("cells", returnReduce(nAbove, sumOp<label>()));
-        above.add("volume", returnReduce(aboveVolume, sumOp<scalar>()));
-        a.add("abovePackingLimit", above);
-        fields.add(alphaName(), a);
     }
+    return nIter;
+}
 
-    const auto makeVol = [&](const word& name, const dimensionSet& dims)
-    {
-        return new volVectorField
+
+Foam::volVectorField* Foam::coarseGraining::newVectorField
+(
+    const word& name,
+    const dimensionSet& dims
+) const
+{
+    return new volVectorField
+    (
+        IOobject
         (
-            IOobject
-            (
-                name,
-                mesh_.time().timeName(),
-                mesh_,
-                IOobject::NO_READ,
-                IOobject::NO_WRITE,
-                false
-            ),
+            name,
+            mesh_.time().timeName(),
             mesh_,
-            dimensioned<vector>(dims, Zero),
-            zeroGradientFvPatchVectorField::typeName
-        );
-    };
+            IOobject::NO_READ,
+            IOobject::NO_WRITE,
+            false
+        ),
+        mesh_,
+        dimensioned<vector>(dims, Zero),
+        zeroGradientFvPatchVectorField::typeName
+    );
+}
 
-    if (doU)
+
+void Foam::coarseGraining::finishAlpha
+(
+    dictionary& fields,
+    const label nIter,
+    const scalar clipped
+)
+{
+    const scalarField& alpha = alphaSeed_;
+    dictionary a;
+    report(a, alpha, volumeSum_, volumeSum_);
+    a.add("iterations", nIter);
+    a.add("solverNegativesRemoved", clipped);
+
+    const scalarField& V = mesh_.V().field();
+    scalar aboveVolume = 0;
+    label nAbove = 0;
+    forAll(alpha, i)
     {
-        const label it = nIterU;
-
-        const scalarField& V = mesh_.V().field();
-
-        // Momentum in cells where eps_s <= alphaMin cannot be carried by U
-        // (U is zero there): hand it to the other cells in proportion to
-        // their eps_s V, so that sum(eps_s U V) = sum(V_p u_p) exactly.
-        // It is linear-solver noise or far Gaussian tails; its size is
-        // reported as momentumRedistributed.
-        scalarField w(V*alpha);
-        vector orphan(Zero);
-        forAll(alpha, i)
+        if (alpha[i] > packingLimit_)
         {
-            if (!(alpha[i] > alphaMin_))
-            {
-                orphan += momentum[i]*V[i];
-                momentum[i] = Zero;
-                w[i] = 0;
-            }
+            ++nAbove;
+            aboveVolume += (alpha[i] - packingLimit_)*V[i];
         }
-        reduce(orphan, sumOp<vector>());
-        const scalar wSum = accurateSum(w);
-        if (wSum > 0)
-        {
-            forAll(alpha, i)
-            {
-                if (w[i] > 0)
-                {
-                    momentum[i] += orphan*(w[i]/wSum)/V[i];
-                }
-            }
-        }
-
-        UPtr_.reset(makeVol(UName(), dimVelocity));
-        vectorField& Uc = UPtr_->primitiveFieldRef();
-        forAll(Uc, i)
-        {
-            Uc[i] = alpha[i] > alphaMin_ ? momentum[i]/alpha[i] : Zero;
-        }
-        UPtr_->correctBoundaryConditions();
-
-        // Conservation of what is written: sum(eps_s U V)
-        dictionary u;
-        const vector& pSum = momentumSum_;
-        const scalar scale = momentumScale_;
-        const vector integral(accurateSum(alpha*V*Uc));
-        u.add("momentumIntegral", toList(integral));
-        u.add("momentumParticleSum", toList(pSum));
-        u.add("momentumRelativeError", mag(integral - pSum)/max(scale, VSMALL));
-        u.add("momentumRedistributed", mag(orphan)/max(scale, VSMALL));
-        u.add("iterations", it);
-        u.add("min", toList(nParticles ? gMin(Uc) : Zero));
-        u.add("max", toList(nParticles ? gMax(Uc) : Zero));
-        fields.add(UName(), u);
     }
-
-    if (doF)
-    {
-        const label it = nIterF;
-
-        dictionary fd;
-        const vector integral(accurateSum(force*mesh_.V().field()));
-        const vector& fSum = forceSum_;
-        fd.add("integral", toList(integral));
-        fd.add("particleSum", toList(fSum));
-        fd.add("relativeError", mag(integral - fSum)/max(forceScale_, VSMALL));
-        fd.add("iterations", it);
-
-        FPtr_.reset(makeVol(FName(), dimForce/dimVolume));
-        FPtr_->primitiveFieldRef() = force;
-        FPtr_->correctBoundaryConditions();
-        fd.add("min", toList(nParticles ? gMin(force) : Zero));
-        fd.add("max", toList(nParticles ? gMax(force) : Zero));
-        fields.add(FName(), fd);
-    }
+    dictionary above;
+    above.add("limit", packingLimit_);
+    above.add("cells", returnReduce(nAbove, sumOp<label>()));
+    above.add("volume", returnReduce(aboveVolume, sumOp<scalar>()));
+    a.add("abovePackingLimit", above);
+    fields.add(alphaName(), a);
 
     if (doAlpha_)
     {
@@ -961,7 +715,160 @@ void Foam::coarseGraining::finish
         alphaPtr_->primitiveFieldRef() = alpha;
         alphaPtr_->correctBoundaryConditions();
     }
+}
 
+
+void Foam::coarseGraining::finishU
+(
+    dictionary& fields,
+    const label nIter,
+    const bool anyParticles
+)
+{
+    const scalarField& alpha = alphaSeed_;
+    vectorField& momentum = momentumSeed_;
+    const scalarField& V = mesh_.V().field();
+
+    // Momentum in cells where eps_s <= alphaMin cannot be carried by U
+    // (U is zero there): hand it to the other cells in proportion to
+    // their eps_s V, so that sum(eps_s U V) = sum(V_p u_p) exactly.
+    // It is linear-solver noise or far Gaussian tails; its size is
+    // reported as momentumRedistributed.
+    scalarField w(V*alpha);
+    vector orphan(Zero);
+    forAll(alpha, i)
+    {
+        if (!(alpha[i] > alphaMin_))
+        {
+            orphan += momentum[i]*V[i];
+            momentum[i] = Zero;
+            w[i] = 0;
+        }
+    }
+    reduce(orphan, sumOp<vector>());
+    const scalar wSum = accurateSum(w);
+    if (wSum > 0)
+    {
+        forAll(alpha, i)
+        {
+            if (w[i] > 0)
+            {
+                momentum[i] += orphan*(w[i]/wSum)/V[i];
+            }
+        }
+    }
+
+    UPtr_.reset(newVectorField(UName(), dimVelocity));
+    vectorField& Uc = UPtr_->primitiveFieldRef();
+    forAll(Uc, i)
+    {
+        Uc[i] = alpha[i] > alphaMin_ ? momentum[i]/alpha[i] : Zero;
+    }
+    UPtr_->correctBoundaryConditions();
+
+    // Conservation of what is written: sum(eps_s U V)
+    dictionary u;
+    const vector integral(accurateSum(alpha*V*Uc));
+    u.add("momentumIntegral", toList(integral));
+    u.add("momentumParticleSum", toList(momentumSum_));
+    u.add
+    (
+        "momentumRelativeError",
+        mag(integral - momentumSum_)/max(momentumScale_, VSMALL)
+    );
+    u.add("momentumRedistributed", mag(orphan)/max(momentumScale_, VSMALL));
+    u.add("iterations", nIter);
+    u.add("min", toList(anyParticles ? gMin(Uc) : Zero));
+    u.add("max", toList(anyParticles ? gMax(Uc) : Zero));
+    fields.add(UName(), u);
+}
+
+
+void Foam::coarseGraining::finishF
+(
+    dictionary& fields,
+    const label nIter,
+    const bool anyParticles
+)
+{
+    const vectorField& force = forceSeed_;
+    dictionary fd;
+    const vector integral(accurateSum(force*mesh_.V().field()));
+    fd.add("integral", toList(integral));
+    fd.add("particleSum", toList(forceSum_));
+    fd.add("relativeError", mag(integral - forceSum_)/max(forceScale_, VSMALL));
+    fd.add("iterations", nIter);
+
+    FPtr_.reset(newVectorField(FName(), dimForce/dimVolume));
+    FPtr_->primitiveFieldRef() = force;
+    FPtr_->correctBoundaryConditions();
+    fd.add("min", toList(anyParticles ? gMin(force) : Zero));
+    fd.add("max", toList(anyParticles ? gMax(force) : Zero));
+    fields.add(FName(), fd);
+}
+
+
+void Foam::coarseGraining::reportChoices(runSummary& summary) const
+{
+    // What the smoothing picked for this diffusivity (auto) and did
+    dictionary choice;
+    smoothing_->describe(choice);
+    if (choice.size())
+    {
+        summary.add("smoothingChoice", choice);
+        if (choice.found("reason"))
+        {
+            Info<< "    smoothing: " << choice.get<word>("model") << ", "
+                << choice.get<string>("reason").c_str() << endl;
+        }
+    }
+}
+
+
+void Foam::coarseGraining::reportSeedingWeights(runSummary& summary) const
+{
+    // What the particles' weights cost (held from seedVolume to finish)
+    const label nP = returnReduce(stencil_.size(), sumOp<label>());
+    const scalar entries =
+        returnReduce(scalar(stencil_.targets.size()), sumOp<scalar>());
+    const scalar bytes = returnReduce(scalar(stencil_.bytes()), sumOp<scalar>());
+    dictionary w;
+    w.add("entriesPerParticle", nP ? entries/nP : 0.0);
+    w.add("bytesPerParticle", nP ? bytes/nP : 0.0);
+    summary.add("seedingWeights", w);
+}
+
+
+void Foam::coarseGraining::finish
+(
+    const labelUList& cells,
+    const scalarField& d,
+    runSummary& summary
+)
+{
+    clockTime clock;
+
+    const label nParticles = returnReduce(d.size(), sumOp<label>());
+    DfPtr_.reset(diffusivity(cells, d, summary).ptr());
+
+    labelList nIter(3, Zero);
+    scalar clipped = 0;
+    if (nParticles)
+    {
+        nIter = smoothSeeds(DfPtr_(), clipped);
+        reportChoices(summary);
+    }
+
+    dictionary fields;
+    finishAlpha(fields, nIter[0], clipped);
+    if (seededU_)
+    {
+        finishU(fields, nIter[1], nParticles > 0);
+    }
+    if (seededF_)
+    {
+        finishF(fields, nIter[2], nParticles > 0);
+    }
     summary.add("fields", fields);
 
     dictionary& timing = summary.subDictOrAdd("timing");
@@ -970,15 +877,7 @@ void Foam::coarseGraining::finish
 
     if (haveStencil_)
     {
-        // What the particles' weights cost (held from seedVolume to here)
-        const label nP = returnReduce(stencil_.size(), sumOp<label>());
-        const scalar entries =
-            returnReduce(scalar(stencil_.targets.size()), sumOp<scalar>());
-        const scalar bytes = returnReduce(scalar(stencil_.bytes()), sumOp<scalar>());
-        dictionary w;
-        w.add("entriesPerParticle", nP ? entries/nP : 0.0);
-        w.add("bytesPerParticle", nP ? bytes/nP : 0.0);
-        summary.add("seedingWeights", w);
+        reportSeedingWeights(summary);
     }
 
     alphaSeed_.clear();

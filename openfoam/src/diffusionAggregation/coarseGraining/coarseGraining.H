@@ -13,7 +13,8 @@ Class
 
 Description
     Diffusion-based coarse graining (Sun & Xiao 2015) of a particle cloud:
-    seed (PCM by default), then smooth each field by solving
+    seed (firstMoment by default), then smooth each field (auto: chebyshev by
+    default) by solving
     d(phi)/dt = div(D grad(phi)) to the pseudo-time tau = 1 with
     D = b^2/4 (D*tau = b^2/4, i.e. Gaussian smoothing of variance b^2/2;
     the method note's Eq. (15), D = 1/(9 d_p^2), is dimensionally inverted
@@ -70,6 +71,7 @@ SourceFiles
 #include "seedingModel.H"
 #include "smoothingModel.H"
 #include "runSummary.H"
+#include "bandwidth.H"
 #include "clockTime.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
@@ -111,15 +113,8 @@ class coarseGraining
         //- Particle location by the octree only (cellSearch octree)
         bool octreeOnly_;
 
-        //- Bandwidth value, and whether it is relative to d_p
-        scalar bandwidth_;
-        bool relative_;
-
-        //- Use the max (not the mean) diameter in relative mode
-        bool useMaxDiameter_;
-
-        //- Per-cell diffusivity from the local diameter
-        bool perCell_;
+        //- The bandwidth and its diffusivity
+        bandwidth bandwidth_;
 
         //- Threshold of eps_s for U
         scalar alphaMin_;
@@ -209,6 +204,49 @@ class coarseGraining
             vector& total,
             scalar& scale
         ) const;
+
+        //- Smooth the seeded densities together; the iterations of alpha,
+        //  of U's and of F's components; clipped: the negative volume a
+        //  monotone smoother's round-off left (removed conservatively)
+        labelList smoothSeeds(const surfaceScalarField& Df, scalar& clipped);
+
+        //- A zero vector field of the mesh with zero-gradient boundaries
+        volVectorField* newVectorField
+        (
+            const word& name,
+            const dimensionSet& dims
+        ) const;
+
+        //- The alpha field (if asked) and its report
+        void finishAlpha
+        (
+            dictionary& fields,
+            const label nIter,
+            const scalar clipped
+        );
+
+        //- U from the smoothed momentum (the momentum of cells at or
+        //  below alphaMin handed to the others) and its report
+        void finishU
+        (
+            dictionary& fields,
+            const label nIter,
+            const bool anyParticles
+        );
+
+        //- F and its report
+        void finishF
+        (
+            dictionary& fields,
+            const label nIter,
+            const bool anyParticles
+        );
+
+        //- What auto chose, into the summary and the log
+        void reportChoices(runSummary& summary) const;
+
+        //- What firstMoment's per-particle weights cost
+        void reportSeedingWeights(runSummary& summary) const;
 
         //- Statistics of a smoothed scalar density into the summary
         void report

@@ -11,6 +11,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "gaussianKernel.H"
+#include "bandwidth.H"
 #include "mathematicalConstants.H"
 #include "DynamicList.H"
 #include "volFields.H"
@@ -52,26 +53,25 @@ Foam::seedingModels::gaussianKernel::gaussianKernel
     if (coeffs_.found("bandwidth"))
     {
         b_ = coeffs_.get<scalar>("bandwidth");
-    }
-    else if
-    (
-        dict.getOrDefault<word>("bandwidthMode", "relative") == "absolute"
-    )
-    {
-        b_ = dict.get<scalar>("bandwidth");
+        if (!(b_ > 0) || !std::isfinite(b_))
+        {
+            FatalIOErrorInFunction(coeffs_)
+                << "bandwidth must be > 0, got " << b_ << exit(FatalIOError);
+        }
     }
     else
     {
-        FatalIOErrorInFunction(dict)
-            << "gaussianKernel needs an absolute bandwidth [m]: give "
-            << "gaussianKernelCoeffs { bandwidth <b>; } or bandwidthMode "
-            << "absolute (seeding models do not see the particle diameters)"
-            << exit(FatalIOError);
-    }
-    if (!(b_ > 0))
-    {
-        FatalIOErrorInFunction(coeffs_)
-            << "bandwidth must be > 0, got " << b_ << exit(FatalIOError);
+        // The aggregation's own bandwidth, with its keys' checks
+        const bandwidth bw(dict);
+        if (bw.relative())
+        {
+            FatalIOErrorInFunction(dict)
+                << "gaussianKernel needs an absolute bandwidth [m]: give "
+                << "gaussianKernelCoeffs { bandwidth <b>; } or bandwidthMode "
+                << "absolute (seeding models do not see the particle"
+                << " diameters)" << exit(FatalIOError);
+        }
+        b_ = bw.value();
     }
     if (!(cutOff_ > 0))
     {
