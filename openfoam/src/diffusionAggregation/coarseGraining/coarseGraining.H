@@ -59,6 +59,8 @@ Usage
 
 SourceFiles
     coarseGraining.C
+    coarseGrainingSeed.C
+    coarseGrainingFinish.C
 
 \*---------------------------------------------------------------------------*/
 
