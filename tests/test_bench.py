@@ -119,3 +119,61 @@ def test_markdown_and_figure(tmp_path: Path, runner: bench.Bench) -> None:
     assert len(table.splitlines()) == len(rows) + 2
     bench.figure(rows, tmp_path / "pareto.png", "test")
     assert (tmp_path / "pareto.png").stat().st_size > 1000
+
+
+def test_time_series_leaves_the_case_as_it_was(scene: bench.Scene, runner: bench.Bench) -> None:
+    """Three times of the same cloud in one process: the later two reuse the smoothing's
+    operators, and the copied times (and their summaries) are removed again."""
+
+    def times() -> list[str]:
+        return sorted(p.name for p in scene.case.iterdir() if p.name[0].isdigit())
+
+    before = times()
+    series = runner.time_series(scene, bench.methods.DEFAULT, 6, 3)
+    assert times() == before == ["0"]
+    assert sorted(
+        p.name for p in (scene.case / "postProcessing" / "diffusionAggregate").iterdir()
+    ) == ["0"]
+    assert series["times"] == 3 and series["reused"] == 2
+    assert series["one_time"] == pytest.approx(series["seed"] + series["smooth"] + series["write"])
+    assert series["wall_series"] > 0 and series["wall_one"] > 0
+
+
+def _row(method: str, seed: float, smooth: float, wall: float, err: float, ranks: int = 1):
+    row = bench.Row("routes", "box64", 64**3, 1, 6, "ε+u+F", method, "x", ranks, None, 0)
+    row.seed, row.smooth, row.wall, row.aggregation = seed, smooth, wall, seed + smooth
+    row.read = row.locate = row.write = 0.0
+    row.err_alpha = row.err_momentum = row.err_force = err
+    return row
+
+
+def test_user_wait_targets() -> None:
+    """Aggregation and whole-run ratios against the baseline, the seeding's share and the
+    2-rank seeding, each graded from the rows it names (no timing measured here)."""
+    from diffagg.bench.targets import default_targets
+
+    rows = {
+        "box64 b=6": _row(bench.methods.DEFAULT.label, 0.1, 0.4, 1.0, 1e-3),
+        "box64 baseline": _row("baseline", 0.05, 9.95, 12.0, 7e-3),
+        "box64 np": _row(bench.methods.DEFAULT.label, 0.08, 0.3, 0.9, 1e-3, ranks=2),
+    }
+    series = {"times": 6.0, "wall_series": 3.0, "wall_one": 1.0, "per_extra": 0.4,
+              "one_time": 0.5, "seed": 0.1, "smooth": 0.3, "write": 0.1,
+              "extra_total": 0.45, "reused": 5.0}  # fmt: skip
+    targets = {t.name: t for t in default_targets(rows, {}, {1: 10.0}, {}, "box64", True, series)}
+    aggregation = next(t for n, t in targets.items() if n.startswith("the default's aggregation"))
+    assert aggregation.ratio == pytest.approx(20.0) and aggregation.verdict == "PASS"
+    whole = next(t for n, t in targets.items() if n.startswith("the default's whole run"))
+    assert whole.ratio == pytest.approx(12.0) and whole.verdict == "PASS"
+    assert "start-up + mesh 0.50 s (50 %)" in whole.limits
+    seeding = next(t for n, t in targets.items() if n.startswith("the default's seeding ≤"))
+    assert seeding.ratio == pytest.approx(0.25) and seeding.verdict == "PASS"
+    two = next(t for n, t in targets.items() if "seeding on 2 ranks" in n)
+    assert two.ratio == pytest.approx(0.8) and two.verdict == "FAIL"
+    assert "--quick" in two.where
+    per_time = next(t for n, t in targets.items() if n.startswith("a time series"))
+    assert per_time.ratio == pytest.approx(0.8) and per_time.verdict == "PASS"
+    # an error above the baseline's is not comparable
+    rows["box64 b=6"].err_alpha = 1e-2
+    worse = default_targets(rows, {}, {1: 10.0}, {}, "box64", True)
+    assert next(t for t in worse if t.name.startswith("the default's aggregation")).verdict == "n/a"

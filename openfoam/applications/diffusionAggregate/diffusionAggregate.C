@@ -88,6 +88,10 @@ int main(int argc, char *argv[])
         " outputs), then exit"
     );
 
+    // The process's start-up before the first time, in every summary
+    clockTime startClock;
+    dictionary startUp;
+
     #include "setRootCase.H"
     #include "createTime.H"
 
@@ -119,11 +123,15 @@ int main(int argc, char *argv[])
     }
     const instantList timeDirs(timeSelector::select(allTimes, args));
 
+    startUp.add("caseAndTimes", startClock.timeIncrement());
+
     #include "createMesh.H"
+    startUp.add("mesh", startClock.timeIncrement());
 
     const word dictName(args.getOrDefault<word>("dict", "diffusionAggregateDict"));
 
     #include "createFields.H"
+    startUp.add("setUp", startClock.timeIncrement());
 
     label nProcessed = 0;
 
@@ -195,6 +203,7 @@ int main(int argc, char *argv[])
         summary.add("peakMemoryReadMB", runSummary::peakMemoryPerRank());
 
         dictionary& timing = summary.subDictOrAdd("timing");
+        timing.add("startUp", startUp);
         timing.add("readLocate", clock.timeIncrement());
         timing.add("read", cloud.readTime());
         timing.add("locate", cloud.locateTime());

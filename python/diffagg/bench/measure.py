@@ -227,6 +227,12 @@ class Bench:
         if abs(row.total - (read_locate + write)) < 1e-3 * max(row.total, 1e-9):
             write -= row.seed + row.smooth
         row.write = write
+        startup = timing.get("startUp", {})
+        if startup:
+            row.mesh = float(startup.get("caseAndTimes", 0.0)) + float(
+                startup.get("mesh", math.nan)
+            )
+            row.setup = float(startup.get("setUp", math.nan))
         row.aggregation = row.seed + row.smooth
         row.iterations = int(
             sum(f.get("iterations", 0) for f in summary.get("fields", {}).values())
@@ -405,6 +411,53 @@ class Bench:
         self.rows.append(row)
         self.log(_row_line(row))
         return row
+
+    def time_series(self, scene: Scene, method: Method, b: float, n_times: int) -> dict[str, float]:
+        """One process over ``n_times`` times holding the same cloud (the scene's, copied to
+        times 1 .. n_times - 1), beside one process over time 0 alone, back to back: the cost
+        per extra time is the difference of the two wall times over ``n_times - 1``."""
+        write_aggregate_dict(scene.case, **method.dictionary(b, True, self.reuse_ok))
+        cloud = scene.case / "0" / "lagrangian"
+        extra = [str(t) for t in range(1, n_times)]
+        try:
+            for t in extra:
+                shutil.copytree(cloud, scene.case / t / "lagrangian")
+            one = _run_program(scene.case, UTILITY, ["-time", "0"], 1, "log.bench")
+            first = read_summary(scene.case, "0")
+            many = _run_program(
+                scene.case, UTILITY, ["-time", f"0:{n_times - 1}"], 1, "log.bench.series"
+            )
+            later = [read_summary(scene.case, t) for t in extra]
+        finally:
+            for t in extra:
+                shutil.rmtree(scene.case / t, ignore_errors=True)
+                shutil.rmtree(scene.case / "postProcessing" / UTILITY / t, ignore_errors=True)
+        timing = first.get("timing", {})
+        one_time = sum(float(timing.get(k, math.nan)) for k in ("seed", "smooth", "write"))
+        reused = sum(
+            1 for s in later if s.get("bandwidth", {}).get("operatorsReused") in (True, "true")
+        )
+        out = {
+            "times": float(n_times),
+            "wall_one": one.wall,
+            "wall_series": many.wall,
+            "per_extra": (many.wall - one.wall) / max(n_times - 1, 1),
+            "one_time": one_time,
+            "seed": float(timing.get("seed", math.nan)),
+            "smooth": float(timing.get("smooth", math.nan)),
+            "write": float(timing.get("write", math.nan)),
+            "extra_total": float(
+                np.mean([float(s.get("timing", {}).get("total", math.nan)) for s in later])
+            ),
+            "reused": float(reused),
+        }
+        self.log(
+            f"time series on {scene.name}: {n_times} times {many.wall:.2f} s, one time "
+            f"{one.wall:.2f} s -> {out['per_extra']:.3f} s per extra time "
+            f"(seed + smooth + write of one {one_time:.3f} s; operators reused in "
+            f"{reused} of {len(later)})"
+        )
+        return out
 
     def runner_overhead(self, scene: Scene, method: Method, pairs: int) -> dict[str, float]:
         """Wall time of ``diffagg.run_aggregate`` against the utility started directly."""

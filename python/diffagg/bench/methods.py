@@ -120,6 +120,8 @@ class Row:
     seed: float = math.nan
     smooth: float = math.nan
     write: float = math.nan
+    mesh: float = math.nan  # start-up: the case, its times and the mesh (summary's startUp)
+    setup: float = math.nan  # start-up: the dictionary and the models (summary's startUp)
     total: float = math.nan
     aggregation: float = math.nan
     iterations: int = 0

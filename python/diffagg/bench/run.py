@@ -197,7 +197,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         bench.utility("tet", tet, best, 6, True)
         default_rows["tet b=6"] = bench.utility("tet", tet, DEFAULT, 6, True)
 
-    # 9. the Python runner
+    # 9. a time series in one process (the default, the same cloud at every time)
+    series = bench.time_series(main_scene, DEFAULT, 6, 6 if quick else 21)
+
+    # 10. the Python runner
     overhead = bench.runner_overhead(main_scene, best, 1 if quick else 2)
 
     info["load_end"] = _load()
@@ -247,7 +250,13 @@ def report_from_state(work: Path) -> dict[str, Any]:
     big = scenes["box64" if st["quick"] else "box128"]
     small = scenes["box32"]
     targets = default_targets(
-        st["default_rows"], st["pipe"], st["stream"], scenes, big.name, st["quick"]
+        st["default_rows"],
+        st["pipe"],
+        st["stream"],
+        scenes,
+        big.name,
+        st["quick"],
+        st.get("series"),
     ) + _targets(
         SimpleNamespace(rows=rows),
         st["best"],

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -57,8 +57,13 @@ def _phases(row: Row) -> str:
         ("smooth", row.smooth),
         ("write", row.write),
     ]
+    rest = "start-up + mesh"
+    if not math.isnan(row.mesh):
+        # the utility times its own start-up: what is left is loading the libraries and exit
+        parts = [("mesh", row.mesh), ("set-up", row.setup), *parts]
+        rest = "libraries + exit"
     other = row.wall - sum(v for _, v in parts if not math.isnan(v))
-    parts.append(("start-up + mesh", other))
+    parts.append((rest, other))
     return ", ".join(
         f"{k} {v:.2f} s ({100 * v / row.wall:.0f} %)" for k, v in parts if not math.isnan(v)
     )
@@ -337,6 +342,7 @@ def default_targets(
     scenes: dict[str, Scene],
     big: str,
     quick: bool,
+    series: dict[str, float] | None = None,
 ) -> list[Target]:
     """The targets of the default configuration (what a user gets without any settings)."""
     out: list[Target] = []
@@ -344,6 +350,8 @@ def default_targets(
 
     def get(key: str) -> Row | None:
         return rows.get(key)
+
+    out += _user_wait_targets(get, big, quick, series)
 
     # 1. against the SediFoam-style baseline, eps + u + F, b = 6
     main = "box64"
@@ -485,6 +493,112 @@ def default_targets(
                 False,
                 ", ".join(sorted({r.scene for r in eps_rows})),
                 "",
+            )
+        )
+    return out
+
+
+def _user_wait_targets(
+    get: Callable[[str], Row | None],
+    big: str,
+    quick: bool,
+    series: dict[str, float] | None,
+) -> list[Target]:
+    """What a user waits for: the default's aggregation (seed + smooth) and whole run (process
+    start to exit) against the SediFoam-style baseline's, the seeding's share, the seeding on
+    two ranks and the cost of an extra time of a series in one process."""
+    out: list[Target] = []
+    nan = math.nan
+    main = "box64"
+    graded = list(dict.fromkeys([main, big]))
+    for name in graded:
+        d, base = get(f"{name} b=6"), get(f"{name} baseline")
+        if d is None or base is None:
+            continue
+        ok = d.err_max <= base.err_max * (1 + EQUAL_ERROR)
+        where = f"{name}, b = 6, ε+u+F" + (" (--quick: box128 not run)" if quick else "")
+        out.append(
+            Target(
+                "the default's aggregation (seed + smooth) ≥ 10× less time than the "
+                "SediFoam-style baseline's at ≤ its error",
+                f"{base.aggregation:.2f} s → {d.aggregation:.2f} s (seed {base.seed:.2f} → "
+                f"{d.seed:.2f} s, smooth {base.smooth:.2f} → {d.smooth:.2f} s); error "
+                f"{_pct(base.err_max)} % → {_pct(d.err_max)} %" + ("" if ok else " (error higher)"),
+                base.aggregation / d.aggregation if ok else nan,
+                10.0,
+                True,
+                where,
+                "default: " + _phases(d),
+            )
+        )
+        out.append(
+            Target(
+                "the default's whole run (process start to exit) ≥ 5× less time than the "
+                "SediFoam-style baseline's",
+                f"{base.wall:.2f} s → {d.wall:.2f} s (smoothing alone {base.smooth / d.smooth:.1f}×)",
+                base.wall / d.wall,
+                5.0,
+                True,
+                where,
+                "default: " + _phases(d) + "; baseline: " + _phases(base),
+            )
+        )
+        out.append(
+            Target(
+                "the default's seeding ≤ 0.3 × its smoothing time",
+                f"seed {d.seed:.3f} s, smooth {d.smooth:.3f} s",
+                d.seed / d.smooth,
+                0.3,
+                False,
+                where,
+                "",
+            )
+        )
+    one, two = get(f"{big} b=6"), get(f"{big} np")
+    if one is not None and two is not None:
+        out.append(
+            Target(
+                f"the default's seeding on {two.ranks} ranks ≤ 0.6 × its 1-rank time",
+                f"seed {one.seed:.3f} s → {two.seed:.3f} s (the slowest rank's)",
+                two.seed / one.seed,
+                0.6,
+                False,
+                f"{big}, b = 6, ε+u+F" + (" (--quick: box64 instead of box128)" if quick else ""),
+                f"{two.ranks} ranks: " + _phases(two),
+            )
+        )
+    tet, hexa = get("tet b=6"), get(f"{big} b=6")
+    if tet is not None and hexa is not None:
+        per_tet, per_hex = tet.smooth / tet.cells, hexa.smooth / hexa.cells
+        out.append(
+            Target(
+                "on tets the default's smoothing per cell ≤ 3 × the hex box's at the same b",
+                f"{1e6 * per_tet:.2f} µs per cell ({tet.cells} tets, {tet.smooth:.2f} s) vs "
+                f"{1e6 * per_hex:.2f} µs ({hexa.cells} hexes, {hexa.smooth:.2f} s)",
+                per_tet / per_hex,
+                3.0,
+                False,
+                f"tet (a gmsh tet cube, not the bed) against {big}, b = 6, ε+u+F",
+                f"tets: {tet.note}; hexes: {hexa.note}",
+            )
+        )
+    if series is not None:
+        n = int(series["times"])
+        out.append(
+            Target(
+                "a time series in one process: cost per extra time ≤ 1.2 × (seed + smooth + "
+                "write) of one time",
+                f"{n} times {series['wall_series']:.2f} s, one time {series['wall_one']:.2f} s → "
+                f"{series['per_extra']:.3f} s per extra time; one time's seed + smooth + write "
+                f"{series['one_time']:.3f} s",
+                series["per_extra"] / series["one_time"],
+                1.2,
+                False,
+                f"{main}, b = 6, ε+u+F, the default, the same cloud at every time "
+                f"({n} times, not 100: the bench's budget)",
+                f"operators reused at {int(series['reused'])} of {n - 1} extra times; the summary's "
+                f"total of an extra time {series['extra_total']:.3f} s (read + locate + seed + "
+                "smooth + write)",
             )
         )
     return out
