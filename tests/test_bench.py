@@ -177,3 +177,30 @@ def test_user_wait_targets() -> None:
     rows["box64 b=6"].err_alpha = 1e-2
     worse = default_targets(rows, {}, {1: 10.0}, {}, "box64", True)
     assert next(t for t in worse if t.name.startswith("the default's aggregation")).verdict == "n/a"
+
+
+def test_readme_block_replaced_between_its_markers(tmp_path: Path) -> None:
+    """The README summary is rewritten between its two markers and nowhere else; a README
+    without them is left alone."""
+    from diffagg.bench.report import README_BEGIN, README_END, write_readme_block
+    from diffagg.bench.targets import Target
+
+    result = {
+        "info": {"date": "d", "commit": "0123456789", "dirty": False, "cores": 2,
+                 "load_start": "0.0 0.0 0.0", "load_end": "0.0 0.0 0.0"},
+        "quick": True,
+        "elapsed": 60.0,
+        "targets": [Target("mine", "1 s → 0.1 s", 10.0, 5.0, True, "box64"),
+                    Target("other", "x", 2.0, 1.0, False, "box32")],
+        "default_targets": 1,
+    }  # fmt: skip
+    readme = tmp_path / "README.md"
+    readme.write_text(f"head\n{README_BEGIN}\nold\n{README_END}\ntail\n")
+    assert write_readme_block(result, readme, "python3 -m diffagg.bench --quick")
+    text = readme.read_text()
+    assert text.startswith(f"head\n{README_BEGIN}\n") and text.endswith(f"{README_END}\ntail\n")
+    assert "old" not in text and "| mine (≥ 5) | 1 s → 0.1 s | 10 | box64 | PASS |" in text
+    assert "| other" not in text and "0 of 1 graded" not in text and "1 of 2 graded" in text
+    plain = tmp_path / "plain.md"
+    plain.write_text("no markers\n")
+    assert not write_readme_block(result, plain, "cmd") and plain.read_text() == "no markers\n"

@@ -51,7 +51,11 @@ def _run(
     functions = ""
     if function_object:
         body = diffagg.format_entries(
-            {"type": "coarseGraining", "libs": '("libdiffusionAggregation.so")', **keys},
+            {
+                "type": "coarseGraining",
+                "libs": '("libdiffusionAggregationFunctionObjects.so")',
+                **keys,
+            },
             "        ",
         )
         functions = f"functions\n{{\n    coarseGraining1\n    {{\n{body}\n    }}\n}}\n"

@@ -329,7 +329,55 @@ and particle sum over all components. Peak RSS: largest process of the run (per 
 """
     path = out / "benchmarks.md"
     path.write_text(text)
+    write_readme_block(result, out.parent / "README.md", command)
     return path
+
+
+#: the lines of README.md between which the benchmark writes its summary of the default
+README_BEGIN = "<!-- benchmark summary: written by the benchmark, do not edit -->"
+README_END = "<!-- end of the benchmark summary -->"
+
+
+def readme_block(result: dict[str, Any], command: str) -> str:
+    """The summary of a run README.md shows: when, where, and the targets of the default."""
+    info, targets = result["info"], result["targets"]
+    graded = [t for t in targets if t.verdict in ("PASS", "FAIL")]
+    mine = targets[: result.get("default_targets", len(targets))]
+    lines = [
+        f"Latest run: `{command}` ({'quick subset' if result['quick'] else 'full set'}), "
+        f"{info['date']}, commit {info['commit'][:7]}"
+        + (" with uncommitted changes" if info["dirty"] else "")
+        + f", {info['cores']} cores, load average {info['load_start']} at the start"
+        + ("" if _idle(info) else " (shared with other jobs: wall times inflated, ratios less so)")
+        + f", {result['elapsed'] / 60:.1f} min. "
+        f"{sum(t.passed for t in graded)} of {len(graded)} graded targets are met; the "
+        "targets of the default (ε + u_s + F, b = 6 d_p unless said; the phases of the whole "
+        "runs are in docs/benchmarks.md):",
+        "",
+        "| target | measured | ratio | where | |",
+        "|---|---|---|---|---|",
+    ]
+    for t in mine:
+        sign = "≥" if t.higher_is_better else "≤"
+        lines.append(
+            f"| {t.name} ({sign} {t.limit:g}) | {t.measured} | {t.ratio:.3g} | {t.where} | "
+            f"{t.verdict} |"
+        )
+    return "\n".join(lines)
+
+
+def write_readme_block(result: dict[str, Any], readme: Path, command: str) -> bool:
+    """Replace the summary between :data:`README_BEGIN` and :data:`README_END` in ``readme``
+    (the README.md beside the docs folder written); False if there is none to replace."""
+    if not readme.is_file():
+        return False
+    text = readme.read_text()
+    start, end = text.find(README_BEGIN), text.find(README_END)
+    if start < 0 or end < start:
+        return False
+    block = readme_block(result, command)
+    readme.write_text(text[: start + len(README_BEGIN)] + "\n" + block + "\n" + text[end:])
+    return True
 
 
 def _cost_text(result: dict[str, Any]) -> str:

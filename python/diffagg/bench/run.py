@@ -249,7 +249,7 @@ def report_from_state(work: Path) -> dict[str, Any]:
     rows = st["bench"]["rows"]
     big = scenes["box64" if st["quick"] else "box128"]
     small = scenes["box32"]
-    targets = default_targets(
+    of_default = default_targets(
         st["default_rows"],
         st["pipe"],
         st["stream"],
@@ -257,7 +257,8 @@ def report_from_state(work: Path) -> dict[str, Any]:
         big.name,
         st["quick"],
         st.get("series"),
-    ) + _targets(
+    )
+    targets = of_default + _targets(
         SimpleNamespace(rows=rows),
         st["best"],
         st["base_row"],
@@ -285,6 +286,7 @@ def report_from_state(work: Path) -> dict[str, Any]:
         "stream": st["stream"],
         "rows": rows,
         "targets": targets,
+        "default_targets": len(of_default),
         "best": st["best"].label,
         "elapsed": st["elapsed"],
         "reference_time": sum(sc.reference_time for sc in scenes.values()),
