@@ -165,7 +165,7 @@ def test_user_wait_targets() -> None:
     assert aggregation.ratio == pytest.approx(20.0) and aggregation.verdict == "PASS"
     whole = next(t for n, t in targets.items() if n.startswith("the default's whole run"))
     assert whole.ratio == pytest.approx(12.0) and whole.verdict == "PASS"
-    assert "start-up + mesh 0.50 s (50 %)" in whole.limits
+    assert "start-up + mesh 0.50 s (50 %)" in whole.limits  # no startUp in these rows
     seeding = next(t for n, t in targets.items() if n.startswith("the default's seeding ≤"))
     assert seeding.ratio == pytest.approx(0.25) and seeding.verdict == "PASS"
     two = next(t for n, t in targets.items() if "seeding on 2 ranks" in n)
@@ -173,6 +173,12 @@ def test_user_wait_targets() -> None:
     assert "--quick" in two.where
     per_time = next(t for n, t in targets.items() if n.startswith("a time series"))
     assert per_time.ratio == pytest.approx(0.8) and per_time.verdict == "PASS"
+    # with the utility's own start-up timed, the rest is the libraries, the commit and the exit
+    rows["box64 b=6"].mesh, rows["box64 b=6"].setup = 0.1, 0.15
+    timed = default_targets(rows, {}, {1: 10.0}, {}, "box64", True)
+    limits = next(t for t in timed if t.name.startswith("the default's whole run")).limits
+    assert "mesh 0.10 s (10 %), set-up 0.15 s (15 %)" in limits
+    assert "libraries + commit + exit 0.25 s (25 %)" in limits
     # an error above the baseline's is not comparable
     rows["box64 b=6"].err_alpha = 1e-2
     worse = default_targets(rows, {}, {1: 10.0}, {}, "box64", True)

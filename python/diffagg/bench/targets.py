@@ -59,9 +59,10 @@ def _phases(row: Row) -> str:
     ]
     rest = "start-up + mesh"
     if not math.isnan(row.mesh):
-        # the utility times its own start-up: what is left is loading the libraries and exit
+        # the utility times its own start-up: what is left is loading the libraries before
+        # main, publishing the outputs (the renames after the timed staging) and the exit
         parts = [("mesh", row.mesh), ("set-up", row.setup), *parts]
-        rest = "libraries + exit"
+        rest = "libraries + commit + exit"
     other = row.wall - sum(v for _, v in parts if not math.isnan(v))
     parts.append((rest, other))
     return ", ".join(
