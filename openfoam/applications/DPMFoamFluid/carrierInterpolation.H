@@ -123,6 +123,16 @@ class carrierInterpolation
 
 public:
 
+    // Static Member Functions
+
+        //- The key it reads from the aggregation dictionary (accepted
+        //  beside coarseGraining's own)
+        static wordList dictKeys()
+        {
+            return wordList({"interpolation"});
+        }
+
+
     // Constructors
 
         //- Construct from the sub-dictionary interpolation of dict (the

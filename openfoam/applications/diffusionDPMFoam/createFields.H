@@ -47,7 +47,7 @@ coarseGraining aggregation
 (
     mesh,
     diffusionAggregateDict,
-    wordList({"interpolation"})
+    carrierInterpolation::dictKeys()
 );
 
 // Whether the smoothed coupling fields replace the stock PCM ones

@@ -85,6 +85,7 @@ Usage
 #include "singlePhaseTransportModel.H"
 #include "PhaseIncompressibleTurbulenceModel.H"
 #include "pimpleControl.H"
+#include "fullPrecision.H"
 #include "coarseGraining.H"
 #include "carrierInterpolation.H"
 #include "clockTime.H"
@@ -97,24 +98,6 @@ Usage
     #include "basicKinematicCollidingCloud.H"
     #define basicKinematicTypeCloud basicKinematicCollidingCloud
 #endif
-
-// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * //
-
-namespace Foam
-{
-
-//- A number written in full precision, independent of the Info precision
-template<class Type>
-static std::string num(const Type& val)
-{
-    OStringStream os;
-    os.precision(17);
-    os << val;
-    return os.str();
-}
-
-} // End namespace Foam
-
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 

@@ -78,7 +78,13 @@ IOdictionary diffusionAggregateDict
     )
 );
 
-coarseGraining aggregation(mesh, diffusionAggregateDict);
+// Its keys, and interpolation (carrierInterpolation's)
+coarseGraining aggregation
+(
+    mesh,
+    diffusionAggregateDict,
+    carrierInterpolation::dictKeys()
+);
 
 Info<< "Coupling aggregation: smoothing "
     << aggregation.smoothing().type() << nl << endl;

@@ -67,6 +67,7 @@ Usage
 #include "singlePhaseTransportModel.H"
 #include "PhaseIncompressibleTurbulenceModel.H"
 #include "pimpleControl.H"
+#include "fullPrecision.H"
 #include "coarseGraining.H"
 #include "carrierInterpolation.H"
 #include "cellLocator.H"
@@ -77,24 +78,6 @@ Usage
 #include "runSummary.H"
 #include "clockTime.H"
 #include "OStringStream.H"
-
-// * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * //
-
-namespace Foam
-{
-
-//- A number written in full precision, independent of the Info precision
-template<class Type>
-static std::string num(const Type& val)
-{
-    OStringStream os;
-    os.precision(17);
-    os << val;
-    return os.str();
-}
-
-} // End namespace Foam
-
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 

@@ -11,35 +11,8 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "bandwidth.H"
+#include "dictionaryKeys.H"
 #include "zeroGradientFvPatchFields.H"
-
-// * * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * //
-
-namespace Foam
-{
-
-// A keyword with two allowed words: false for the default, true for the
-// other, a fatal error naming both for anything else
-static bool twoWay
-(
-    const dictionary& dict,
-    const word& key,
-    const word& dflt,
-    const word& other
-)
-{
-    const word value(dict.getOrDefault<word>(key, dflt));
-    if (value != dflt && value != other)
-    {
-        FatalIOErrorInFunction(dict)
-            << key << " must be " << dflt << " or " << other << ", got "
-            << value << exit(FatalIOError);
-    }
-    return value == other;
-}
-
-} // End namespace Foam
-
 
 // * * * * * * * * * * * * * Static Member Functions * * * * * * * * * * * * //
 
@@ -54,8 +27,11 @@ Foam::wordList Foam::bandwidth::dictKeys()
 Foam::bandwidth::bandwidth(const dictionary& dict)
 :
     value_(dict.get<scalar>("bandwidth")),
-    relative_(!twoWay(dict, "bandwidthMode", "relative", "absolute")),
-    useMaxDiameter_(twoWay(dict, "diameter", "mean", "max")),
+    relative_
+    (
+        !dictionaryKeys::twoWay(dict, "bandwidthMode", "relative", "absolute")
+    ),
+    useMaxDiameter_(dictionaryKeys::twoWay(dict, "diameter", "mean", "max")),
     perCell_(dict.getOrDefault<bool>("perCellBandwidth", false))
 {
     if (!(value_ > 0) || !std::isfinite(value_))

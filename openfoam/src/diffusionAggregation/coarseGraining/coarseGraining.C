@@ -35,25 +35,6 @@ namespace Foam
 {
 
 
-// A keyword with two allowed words: false for the default, true for the
-// other, a fatal error naming both for anything else
-static bool twoWay
-(
-    const dictionary& dict,
-    const word& key,
-    const word& dflt,
-    const word& other
-)
-{
-    const word value(dict.getOrDefault<word>(key, dflt));
-    if (value != dflt && value != other)
-    {
-        FatalIOErrorInFunction(dict)
-            << key << " must be " << dflt << " or " << other << ", got "
-            << value << exit(FatalIOError);
-    }
-    return value == other;
-}
 
 // Refuse a key of the aggregation dictionary nobody reads (a typo)
 static void checkKeys(const dictionary& dict, const wordList& otherKeys)
@@ -242,8 +223,9 @@ Foam::coarseGraining::coarseGraining
             << exit(FatalIOError);
     }
 
-    dropOutside_ = twoWay(dict, "outsideParticles", "error", "drop");
-    octreeOnly_ = twoWay(dict, "cellSearch", "auto", "octree");
+    dropOutside_ =
+        dictionaryKeys::twoWay(dict, "outsideParticles", "error", "drop");
+    octreeOnly_ = dictionaryKeys::twoWay(dict, "cellSearch", "auto", "octree");
 
     if (!(alphaMin_ >= 0))
     {

@@ -104,6 +104,25 @@ void Foam::dictionaryKeys::check
 }
 
 
+bool Foam::dictionaryKeys::twoWay
+(
+    const dictionary& dict,
+    const word& key,
+    const word& dflt,
+    const word& other
+)
+{
+    const word value(dict.getOrDefault<word>(key, dflt));
+    if (value != dflt && value != other)
+    {
+        FatalIOErrorInFunction(dict)
+            << key << " must be " << dflt << " or " << other << ", got "
+            << value << exit(FatalIOError);
+    }
+    return value == other;
+}
+
+
 Foam::wordList Foam::dictionaryKeys::linearSolverKeys()
 {
     return wordList

@@ -60,6 +60,17 @@ void check
     const word& where
 );
 
+//- A keyword with two allowed words: false for the default (also when
+//  the key is absent), true for the other, a FatalIOError naming both for
+//  anything else
+bool twoWay
+(
+    const dictionary& dict,
+    const word& key,
+    const word& dflt,
+    const word& other
+);
+
 //- The keys of an OpenFOAM linear-solver dictionary
 wordList linearSolverKeys();
 
