@@ -306,6 +306,45 @@ def test_x_cloud_is_what_lammps_holds(tmp_path: Path) -> None:
     assert (case / "0.002" / "lammps.restart").is_file()
 
 
+def test_solid_fields_carry_the_atoms_volume_and_momentum(tmp_path: Path) -> None:
+    """solidFields: alpha.lammps and alphaU.lammps integrate to the atoms' volume and volume-
+    weighted momentum (atoms drifting at constant velocity, nothing acting on them, so the
+    step's start and its write time agree), and the x cloud's rho is the script's density."""
+    script = """region top block 0.0015 0.0085 0.0015 0.0085 0.012 0.037 units box
+lattice sc 0.002 origin 0.5 0.5 0.5
+create_atoms 1 region top units box
+set type 1 diameter 0.001
+set type 1 density 2500
+velocity all create 1e-3 4928459 dist gaussian units box
+pair_style gran/hooke/history 200 NULL 50 NULL 0.5 0
+pair_coeff * *
+neighbor 0.0002 bin
+fix integrate all nve/sphere
+timestep 1e-5
+"""
+    case = make_case(
+        tmp_path / "solid",
+        script,
+        end=0.002,
+        write=20,
+        coupling={"drag": "none", "pressureGradient": "false", "solidFields": "true"},
+        aggregate={"cloud": "lammps", "bandwidth": 3},
+    )
+    run(case)
+    cloud = diffagg.read_cloud(case, "0.002", "lammps")
+    volumes = math.pi / 6 * cloud.diameters**3
+    cells = diffagg.cell_volumes(case)
+    alpha = diffagg.read_field(case, "0.002", "alpha.lammps")
+    alpha_u = diffagg.read_field(case, "0.002", "alphaU.lammps")
+    assert len(cloud.diameters) > 100 and alpha.max() > 0
+    assert abs(alpha @ cells - volumes.sum()) <= 1e-12 * volumes.sum()
+    momentum = volumes @ cloud.velocities
+    scale = volumes @ np.linalg.norm(cloud.velocities, axis=1)
+    assert np.all(np.abs(alpha_u.T @ cells - momentum) <= 1e-12 * scale)
+    rho = diffagg.read_field_list(case / "0.002" / "lagrangian" / "lammps" / "rho")
+    assert np.allclose(rho, 2500.0, rtol=1e-13, atol=0)
+
+
 def test_restart_from_a_written_time_continues_the_run(tmp_path: Path) -> None:
     """The tutorial's script stopped at a written time and continued from its LAMMPS restart
     file ends where the run straight through ends (to the fields' written precision)."""

@@ -16,7 +16,7 @@ IOdictionary lammpsCouplingDict
     const wordList valid
     ({
         "inputScript", "group", "drag", "pressureGradient", "alphaMax",
-        "cloud"
+        "cloud", "solidFields"
     });
     for (const word& key : lammpsCouplingDict.toc())
     {
@@ -64,6 +64,54 @@ const word xCloudName
 (
     lammpsCouplingDict.getOrDefault<word>("cloud", "lammps")
 );
+
+// The atoms' smoothed solid fraction alpha.<cloud> and momentum per volume
+// alphaU.<cloud> (sum V_p v_p / V, smoothed as theta), registered and
+// written, for averaging and output only (the fluid equations do not use
+// them)
+const bool solidFields
+(
+    lammpsCouplingDict.getOrDefault<bool>("solidFields", false)
+);
+autoPtr<volScalarField> alphaSolid;
+autoPtr<volVectorField> alphaUSolid;
+if (solidFields)
+{
+    alphaSolid.reset
+    (
+        new volScalarField
+        (
+            IOobject
+            (
+                IOobject::groupName("alpha", xCloudName),
+                runTime.timeName(),
+                mesh,
+                IOobject::NO_READ,
+                IOobject::AUTO_WRITE
+            ),
+            mesh,
+            dimensionedScalar(dimless, Zero),
+            zeroGradientFvPatchScalarField::typeName
+        )
+    );
+    alphaUSolid.reset
+    (
+        new volVectorField
+        (
+            IOobject
+            (
+                IOobject::groupName("alphaU", xCloudName),
+                runTime.timeName(),
+                mesh,
+                IOobject::NO_READ,
+                IOobject::AUTO_WRITE
+            ),
+            mesh,
+            dimensionedVector(dimVelocity, Zero),
+            zeroGradientFvPatchVectorField::typeName
+        )
+    );
+}
 
 Info<< "Reading diffusionAggregateDict\n" << endl;
 IOdictionary diffusionAggregateDict

@@ -45,7 +45,13 @@ Usage
     pressureGradient true;          // the force -V_p rho grad(p)
     alphaMax         0.63;          // packing limit: alpha.air >= 1 - alphaMax
     cloud            lammps;        // name of the x cloud written (default)
+    solidFields      false;         // also alpha.<cloud> and alphaU.<cloud>:
+                                    // the atoms' smoothed solid fraction and
+                                    // momentum per volume, written (default
+                                    // false)
     \endverbatim
+    Function objects of the controlDict run as in any solver (fieldAverage
+    of alpha.air, p, alpha.<cloud>, alphaU.<cloud>; probes; ...).
 
     Log, every step:
     \verbatim
@@ -90,8 +96,6 @@ int main(int argc, char *argv[])
         " diffusion-based coarse graining (constant/lammpsCouplingDict,"
         " constant/diffusionAggregateDict)."
     );
-    argList::noFunctionObjects();
-
     #include "setRootCase.H"
     #include "createTime.H"
     #include "createMesh.H"
@@ -136,7 +140,10 @@ int main(int argc, char *argv[])
         if (runTime.writeTime())
         {
             lammps.atoms(atomX, atomV, atomD, atomId);
-            xCloud.write(atomId, atomX, atomD, atomV, atomF);
+            xCloud.write
+            (
+                atomId, atomX, atomD, atomV, atomF, lammps.densities()
+            );
             // In the case's own time folder (LAMMPS's first rank writes it)
             if (Pstream::master())
             {

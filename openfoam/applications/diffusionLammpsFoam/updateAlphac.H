@@ -21,7 +21,24 @@
     theta /= V;
     reduce(atomVolume, sumOp<scalar>());
 
-    const label nIter = aggregation.smooth(theta, Df);
+    label nIter = aggregation.smooth(theta, Df);
+
+    if (solidFields)
+    {
+        const vectorField& v = exchange.v();
+        vectorField thetaU(mesh.nCells(), Zero);
+        forAll(cells, j)
+        {
+            thetaU[cells[j]] += constant::mathematical::pi/6*pow3(d[j])*v[j];
+        }
+        thetaU /= V;
+        nIter += aggregation.smooth(thetaU, Df);
+
+        alphaSolid().primitiveFieldRef() = theta;
+        alphaSolid().correctBoundaryConditions();
+        alphaUSolid().primitiveFieldRef() = thetaU;
+        alphaUSolid().correctBoundaryConditions();
+    }
 
     // As DPMFoam's cloud theta: zero-gradient at the boundaries
     volScalarField thetaField

@@ -19,6 +19,7 @@ License
 #include "IFstream.H"
 #include "OSspecific.H"
 #include "error.H"
+#include "mathematicalConstants.H"
 
 #include <cstdlib>
 #include <cstdio>
@@ -287,6 +288,24 @@ void Foam::lammpsEngine::atoms
         d[i] = 2*rp[i];
         id[i] = ip[i];
     }
+}
+
+
+Foam::scalarField Foam::lammpsEngine::densities() const
+{
+    const label n = nLocal();
+    const double* mp = atom1("rmass");
+    const double* rp = atom1("radius");
+    if (!mp)
+    {
+        fail("no per-atom mass rmass: the coupling needs atom_style sphere");
+    }
+    scalarField rho(n);
+    for (label i = 0; i < n; ++i)
+    {
+        rho[i] = mp[i]/(4.0/3.0*constant::mathematical::pi*pow3(rp[i]));
+    }
+    return rho;
 }
 
 

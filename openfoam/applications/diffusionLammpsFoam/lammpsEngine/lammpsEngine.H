@@ -148,6 +148,9 @@ public:
             labelList& id
         ) const;
 
+        //- Local atoms' densities [kg/m3]: rmass over the sphere's volume
+        scalarField densities() const;
+
         //- Local atoms in the coupled group
         boolList inGroup() const;
 

@@ -75,7 +75,8 @@ void Foam::xCloudWriter::write
     const vectorField& x,
     const scalarField& d,
     const vectorField& U,
-    const vectorField& f
+    const vectorField& f,
+    const scalarField& rho
 ) const
 {
     const fileName dir(runTime_.timePath()/"lagrangian"/cloud_);
@@ -87,6 +88,7 @@ void Foam::xCloudWriter::write
     writeFile(dir, "d", "scalarField", scalarField(d, order));
     writeFile(dir, "U", "vectorField", vectorField(U, order));
     writeFile(dir, "f", "vectorField", vectorField(f, order));
+    writeFile(dir, "rho", "scalarField", scalarField(rho, order));
     // x last: a cloud is complete when its x is there
     writeFile(dir, "x", "vectorField", vectorField(x, order));
 }

@@ -12,7 +12,7 @@ Class
     Foam::xCloudWriter
 
 Description
-    Writes atoms as diffagg's x cloud (the files x, d, U, f of
+    Writes atoms as diffagg's x cloud (the files x, d, U, f, rho of
     <time>/lagrangian/<cloud>/, read by diffusionAggregate and diffagg):
     serial, in the case; in parallel, each rank its own atoms in
     processor<r>/<time>/lagrangian/<cloud>/ with nProcs in the header of x
@@ -78,7 +78,8 @@ public:
             const vectorField& x,
             const scalarField& d,
             const vectorField& U,
-            const vectorField& f
+            const vectorField& f,
+            const scalarField& rho
         ) const;
 };
 
