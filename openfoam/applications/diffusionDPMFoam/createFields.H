@@ -28,55 +28,10 @@ scalar alphacMin
 );
 
 
-Info<< "Reading diffusionAggregateDict\n" << endl;
-IOdictionary diffusionAggregateDict
-(
-    IOobject
-    (
-        "diffusionAggregateDict",
-        runTime.constant(),
-        mesh,
-        IOobject::MUST_READ,
-        IOobject::NO_WRITE
-    )
-);
-
-// Aggregation of the cloud's coupling fields (theta, Su, Sp)
-// Its keys, and interpolation (carrierInterpolation's)
-coarseGraining aggregation
-(
-    mesh,
-    diffusionAggregateDict,
-    carrierInterpolation::dictKeys()
-);
-
-// Whether the smoothed coupling fields replace the stock PCM ones
-// (smoothing none: stock DPMFoam, bit for bit)
-const bool smoothCoupling(aggregation.smoothing().type() != "none");
-
-Info<< "Coupling aggregation: smoothing "
-    << aggregation.smoothing().type()
-    << (smoothCoupling ? "" : " (PCM, stock DPMFoam)") << nl << endl;
-
-// Interpolation: the carrier fields the cloud samples, smoothed alike
-// before it evolves (sub-dictionary interpolation; absent: the raw fields)
-carrierInterpolation carrier(diffusionAggregateDict, aggregation, Uc, alphac);
-
-// Face diffusivity, updated every coupling step
-surfaceScalarField Df
-(
-    IOobject
-    (
-        "coarseGraining:Df",
-        runTime.timeName(),
-        mesh,
-        IOobject::NO_READ,
-        IOobject::NO_WRITE,
-        false
-    ),
-    mesh,
-    dimensionedScalar(dimViscosity, Zero)
-);
+// Smoothing none: stock DPMFoam, bit for bit (the smoothed coupling fields
+// replace the stock PCM ones only when smoothCoupling)
+const char* couplingNote = " (PCM, stock DPMFoam)";
+#include "createCoupling.H"
 
 // Wall-clock time of the aggregation and of the whole step
 clockTime couplingClock;

@@ -113,46 +113,8 @@ if (solidFields)
     );
 }
 
-Info<< "Reading diffusionAggregateDict\n" << endl;
-IOdictionary diffusionAggregateDict
-(
-    IOobject
-    (
-        "diffusionAggregateDict",
-        runTime.constant(),
-        mesh,
-        IOobject::MUST_READ,
-        IOobject::NO_WRITE
-    )
-);
-
-// Its keys, and interpolation (carrierInterpolation's)
-coarseGraining aggregation
-(
-    mesh,
-    diffusionAggregateDict,
-    carrierInterpolation::dictKeys()
-);
-
-Info<< "Coupling aggregation: smoothing "
-    << aggregation.smoothing().type() << nl << endl;
-
-carrierInterpolation carrier(diffusionAggregateDict, aggregation, Uc, alphac);
-
-surfaceScalarField Df
-(
-    IOobject
-    (
-        "coarseGraining:Df",
-        runTime.timeName(),
-        mesh,
-        IOobject::NO_READ,
-        IOobject::NO_WRITE,
-        false
-    ),
-    mesh,
-    dimensionedScalar(dimViscosity, Zero)
-);
+const char* couplingNote = "";
+#include "createCoupling.H"
 
 const cellLocator locator(mesh, aggregation.latticeSearch());
 atomExchange exchange(mesh, locator, aggregation.dropOutside());
