@@ -12,6 +12,7 @@ License
 
 #include "coarseGraining.H"
 #include "compensatedSum.H"
+#include "cellOrder.H"
 #include "dictionaryKeys.H"
 #include "particleCloud.H"
 #include "zeroGradientFvPatchFields.H"
@@ -236,6 +237,18 @@ Foam::coarseGraining::coarseGraining
 
     seeding_ = seedingModel::New(dict, mesh);
     smoothing_ = smoothingModel::New(dict, mesh);
+
+    // Cells in no order make every matrix product of the smoothing miss the
+    // cache (2-3 times slower); renumberMesh puts them in order
+    const scalar band(cellOrder::relativeBand(mesh));
+    if (band > cellOrder::unordered() && smoothing_->type() != "none")
+    {
+        WarningInFunction
+            << "The mesh's cells are in no order (face addressing bandwidth "
+            << band << " of the cell count): the smoothing's matrix products"
+            << " run 2-3 times slower than on the same mesh in order; run"
+            << " renumberMesh -overwrite on the case first" << endl;
+    }
 }
 
 

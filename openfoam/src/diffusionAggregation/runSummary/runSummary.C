@@ -19,6 +19,7 @@ License
 #include "OSspecific.H"
 #include "Pstream.H"
 #include "primitiveEntry.H"
+#include "cellOrder.H"
 #include <cmath>
 
 // * * * * * * * * * * * * * * * * Local Functions * * * * * * * * * * * * * //
@@ -186,6 +187,7 @@ void Foam::runSummary::addHeader
     add("cloud", cloudName);
     add("nProcs", Pstream::nProcs());
     add("nCells", returnReduce(mesh.nCells(), sumOp<label>()));
+    add("cellOrderBand", cellOrder::relativeBand(mesh));
     add("seeding", seeding);
     add("smoothing", smoothing);
 }
