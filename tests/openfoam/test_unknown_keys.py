@@ -157,3 +157,16 @@ def test_list_models_names_what_the_utility_has(tmp_path: Path) -> None:
     assert {"auto", "chebyshev", "richardson", "implicitEuler", "none"} <= set(listed["smoothing"])
     assert set(listed["keys"]) == set(diffagg.AggregateSettings.key_names())
     assert list(tmp_path.iterdir()) == []
+
+
+def test_integrator_coefficients_under_auto_are_named_as_not_read(case: Path) -> None:
+    """smoothing auto sets chebyshev's and richardson's coefficients itself: a user's
+    chebyshevCoeffs is valid (the model's own key) but not read, and the log says so."""
+    diffagg.write_dictionary(
+        case / "system" / "diffusionAggregateDict",
+        {**BASE, "chebyshevCoeffs": {"tolerance": 1e-6}},
+    )
+    diffagg.run_application(case, "diffusionAggregate")
+    log = " ".join((case / "log.diffusionAggregate").read_text().split())
+    assert "smoothing auto sets chebyshev's and richardson's coefficients itself" in log
+    assert "chebyshevCoeffs in" in log and "is not read" in log

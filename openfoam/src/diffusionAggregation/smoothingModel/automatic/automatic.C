@@ -110,6 +110,21 @@ Foam::smoothingModels::automatic::automatic
             << exit(FatalIOError);
     }
 
+    // The integrators' own coefficients are auto's to set: a user's are not
+    // read (say so rather than drop them silently)
+    for (const char* key : {"chebyshevCoeffs", "richardsonCoeffs"})
+    {
+        if (dict.found(key))
+        {
+            WarningInFunction
+                << "smoothing auto sets chebyshev's and richardson's"
+                << " coefficients itself: " << key << " in "
+                << dict.name() << " is not read (autoCoeffs { tolerance"
+                << " maxStages } are auto's keys; select that model to use"
+                << " its coefficients)" << endl;
+        }
+    }
+
     const dictionary d(delegateDict(dict, coeffs_));
     if (matrixIsLinear())
     {
