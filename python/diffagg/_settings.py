@@ -90,7 +90,7 @@ MEANINGS: dict[str, str] = {
     "laplacian": "the diffusion operator, 'Gauss <interpolation> <snGrad>'",
     "log": "print the smoothing's progress",
     "reuseMatrix": "keep the diffusion matrix between fields and steps",
-    "solver": "linear solver of the implicit models (OpenFOAM's keys; auto's fallback: tolerance 1e-6)",
+    "solver": "linear solver of the implicit models (OpenFOAM's keys; auto's fallback: PCG/DIC, tolerance 1e-14)",
     "interpolation": "sample carrier fields at the particles: { fields (...); scheme cell; smooth true; } (diffusionAggregate); { fields (U); smooth true; velocity weighted; } (diffusionDPMFoam)",
     "coeffs": "per model: its <model>Coeffs sub-dictionary",
 }
@@ -203,7 +203,7 @@ class AggregateSettings:
         for key, value in self.DEFAULTS.items():
             if getattr(out, key) is None:
                 setattr(out, key, value)
-        if out.solver is None and out.smoothing != "auto":  # auto's fallback: its own 1e-6
+        if out.solver is None and out.smoothing != "auto":  # auto's fallback: its own 1e-14
             out.solver = dict(DEFAULT_SOLVER)
         out.coeffs = dict(out.coeffs)
         for model in (out.seeding, out.smoothing):
