@@ -4,7 +4,7 @@ Subcommands: ``mesh`` (a box or tet mesh), ``scene`` (a mesh and a cloud), ``imp
 into a case), ``init`` (a commented diffusionAggregateDict), ``run`` (diffusionAggregate serial
 or parallel), ``check`` (conservation, boundedness, positivity, serial = parallel), ``plot``
 (figures), ``demo`` (all of it on the built-in scene), ``bench`` (speed against error), ``bed``
-(statistics of fluidised-bed runs: Case 4).
+(statistics of fluidised-bed runs), ``profiles`` (their time-averaged profiles).
 """
 
 from __future__ import annotations
@@ -468,6 +468,12 @@ def _bed(args: argparse.Namespace) -> int:
     return bed.run(args)
 
 
+def _profiles(args: argparse.Namespace) -> int:
+    from . import bed
+
+    return bed.run_profiles(args)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="diffagg", description=__doc__, formatter_class=argparse.RawTextHelpFormatter
@@ -678,8 +684,10 @@ def _parser() -> argparse.ArgumentParser:
 
     bed = sub.add_parser(
         "bed",
-        help="fluidised-bed runs (diffusionDPMFoam): pressure-drop statistics, table, figures",
-        description="Statistics of coupled runs (Case 4): the bed pressure drop's mean against "
+        help="fluidised-bed runs (diffusionDPMFoam, diffusionLammpsFoam): pressure-drop "
+        "statistics, table, figures",
+        description="Statistics of coupled bed runs (the bed, fluid, gravity and inlet read from "
+        "each run): the bed pressure drop's mean against "
         "the buoyant weight per area, its standard error, std, dominant and mean frequency, the "
         "bed height, clipping, Courant number, the smoothing's and the interpolation's share "
         "of the step, the drag's power imbalance; writes results.md, timeseries.png, "
@@ -689,6 +697,20 @@ def _parser() -> argparse.ArgumentParser:
 
     bed_module.add_arguments(bed)
     bed.set_defaults(func=_bed)
+
+    prof = sub.add_parser(
+        "profiles",
+        help="fluidised-bed runs: time-averaged voidage and particle-velocity profiles, "
+        "pressure statistics (profiles.csv, summary.csv)",
+        description="Time-averaged profiles of bed runs from their fieldAverage means: the "
+        "voidage across the width at given heights and the upward particle velocity, averaged "
+        "over the depth, with batch standard errors; the pressure drop's mean/W', std, mean "
+        "frequency and spectrum, the bed height and the share above it, CPU and wall time. "
+        "Writes profiles.csv, profiles-se.csv, summary.csv, spectra.csv, profiles-<method>.png, "
+        "spectra.png.",
+    )
+    bed_module.add_profile_arguments(prof)
+    prof.set_defaults(func=_profiles)
     return parser
 
 

@@ -53,8 +53,8 @@ def test_a_continued_run_is_the_run_made_in_one_go(tmp_path: Path) -> None:
     assert np.median(diff) <= 1e-5 * np.abs(dp0).max()
     assert abs(dp[restart:].mean() - dp0[restart:].mean()) <= 0.01 * abs(dp0[restart:].mean())
     # the drag from the log: every step once; the CPU time of both parts of the log
-    log = (a / bed.LOG).read_text()
-    t_drag, _ = bed._drag(log)
+    log = (a / bed.LOGS["diffusionDPMFoam"]).read_text()
+    t_drag, _ = bed.drag_series(log, bed.read_bed(a))
     np.testing.assert_allclose(t_drag, t0, rtol=0, atol=1e-9)
     second = float(log.rsplit("ExecutionTime = ", 1)[1].split()[0])
     res = bed.analyse(a, t_start=0.01)

@@ -58,7 +58,7 @@ def _one_particle(run: Path, wall_velocity: str) -> Path:
 
 def _bottom_forces(run: Path) -> dict[str, float]:
     """The written collision force (vertical) and the wall model's spring and dashpot."""
-    row = bed._per_time(run, 24 * DP, np.zeros(1), np.zeros(1), 12 * DP, (1.5 * DP) ** 3)[-1]
+    row = bed._per_time(bed.read_bed(run), np.zeros(1), np.zeros(1))[-1]
     assert row["t"] == float(STEP)
     # the particle alone in its 1.5 d_p cell: its voidage from the cloud, and stock DPMFoam's
     # (smoothing none) alpha.air, the same PCM value

@@ -1,4 +1,4 @@
-"""diffagg.bed: fluidised-bed statistics (Case 4) on synthetic signals and synthetic runs.
+"""diffagg.bed: fluidised-bed statistics (Case 4's runs) on synthetic signals and synthetic runs.
 
 The references are the signals' own parameters (a sine of known mean, amplitude and
 frequency plus seeded noise), not the code under test.
@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _bedruns import box_points
 
 from diffagg import bed
 from diffagg._exceptions import ConfigError, ReadError
@@ -19,12 +20,20 @@ from diffagg.cli import main as cli_main
 
 ROOT = Path(__file__).resolve().parents[2]
 MAKE_RUN = ROOT / "cases" / "case4-fluidization" / "makeRun.py"
+#: Case 4's air and glass beads, gravity, particle diameter (its case files say so)
+RHO_F, RHO_P, G, DP = 1.2, 2526.0, 9.81, 2.5e-3
+LOG = "log.diffusionDPMFoam"
 DT = 1e-3
 #: particle 0 pressed 0.1 mm into the bottom wall, particle 1 as far above z = 0.02 m, so
 #: the mean height stays 0.02 m
 OVERLAP = 1e-4
-Z0 = bed.DP / 2 - OVERLAP
+Z0 = DP / 2 - OVERLAP
 Z1 = 0.02 + (0.01 - Z0)
+
+
+def _weight() -> float:
+    """W' of the fake runs' 2000 glass beads over the 30 x 3 d_p cross-section, Pa."""
+    return bed.buoyant_weight(2000, [DP], [RHO_P], RHO_F, G, 30 * 3 * DP**2)
 
 
 def _signal(t: np.ndarray, mean: float, amp: float, freq: float, noise: float = 0.0):
@@ -110,11 +119,12 @@ def _fake_run(
         check=True,
         capture_output=True,
     )
-    weight = bed.buoyant_weight(2000, 30 * bed.DP, 3 * bed.DP)
-    z_top = 0.9 * 72 * bed.DP
+    box_points(run, (-1.5 * DP, -15 * DP, 0), (1.5 * DP, 15 * DP, 72 * DP), (1, 10, 24))
+    weight = _weight()
+    z_top = 0.9 * 72 * DP
     t = np.arange(DT, 2 + DT / 2, DT)
     dp = _signal(t, mean_over_weight * weight, 150.0, 4.0)  # 6 periods in the window
-    p_bottom = (dp + bed.RHO_F * bed.G * z_top) / bed.RHO_F  # kinematic, p_top = 0
+    p_bottom = (dp + RHO_F * G * z_top) / RHO_F  # kinematic, p_top = 0
     pb = run / "postProcessing/pBottom/0"
     pr = run / "postProcessing/probes/0"
     pb.mkdir(parents=True)
@@ -127,7 +137,7 @@ def _fake_run(
         + "".join(f"{a:g}  {b:.10g}  0\n" for a, b in zip(t, p_bottom))
     )
     lines = []
-    area = 30 * 3 * bed.DP**2
+    area = 30 * 3 * DP**2
     for i in range(20):
         # the drag carries 97 % of the weight after t = 0.5 s, nothing before (not counted)
         drag = 0.97 * weight * area if i >= 4 else 0.0
@@ -144,7 +154,7 @@ def _fake_run(
             f"power balance: particles 1 fluid 1 relDifference {1e-3 * (i + 1)}",
             f"ExecutionTime = {1.5 * (i + 1):g} s  ClockTime = {2 * (i + 1)} s",
         ]
-    (run / bed.LOG).write_text("\n".join(lines) + "\n")
+    (run / LOG).write_text("\n".join(lines) + "\n")
     nx, ny, nz = 1, 10, 24
     for time in ("1", "2"):
         d = run / time / "lagrangian/kinematicCloud"
@@ -159,6 +169,11 @@ def _fake_run(
             "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class vectorField;\n"
             "    object f;\n}\n\n3\n(\n" + f"(0 0 {F_Z!r})\n" * 3 + ")\n"
         )
+        for field, value in (("d", DP), ("rho", RHO_P)):
+            (d / field).write_text(
+                "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class scalarField;\n"
+                f"    object {field};\n}}\n\n3\n(\n" + f"{value!r}\n" * 3 + ")\n"
+            )
         (d / "U").write_text(
             "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class vectorField;\n"
             "    object U;\n}\n\n3\n(\n" + f"(0 0 {vz!r})\n" * 3 + ")\n"
@@ -176,7 +191,7 @@ def _fake_run(
 
 
 #: the buoyant weight of the fake runs' 2000 particles [N]
-WEIGHT = bed.buoyant_weight(2000, 30 * bed.DP, 3 * bed.DP) * 30 * 3 * bed.DP**2
+WEIGHT = _weight() * 30 * 3 * DP**2
 #: each of the 3 parcels' vertical collision force [N] (its f)
 F_Z = 0.01
 
@@ -187,8 +202,8 @@ def _bottom_share(vz: float) -> float:
     its wall E = 1e6 Pa, nu = 0.23) and the dashpot (alpha 0.01) against a bottom that the
     wall model moves at the inflow's interstitial velocity, 2.5 m/s / alpha.air 0.6."""
     e_star = 1 / ((1 - 0.35**2) / 1e6 + (1 - 0.23**2) / 1e6)
-    k = 4 / 3 * e_star * np.sqrt(bed.DP / 2)
-    mass = 2526 * np.pi * bed.DP**3 / 6
+    k = 4 / 3 * e_star * np.sqrt(DP / 2)
+    mass = 2526 * np.pi * DP**3 / 6
     eta = 0.01 * np.sqrt(mass * k) * OVERLAP**0.25
     return (k * OVERLAP**1.5 + eta * (2.5 / 0.6 - vz)) / WEIGHT
 
@@ -258,9 +273,9 @@ def test_bad_run_folder_names_the_file(tmp_path: Path, capsys: pytest.CaptureFix
     assert cli_main(["bed", str(run)]) == 1
     assert str(probes) in capsys.readouterr().err
     assert not (tmp_path / "results.md").exists()
-    (run / bed.LOG).unlink()
+    (run / LOG).unlink()
     assert cli_main(["bed", str(run)]) == 1
-    assert bed.LOG in capsys.readouterr().err
+    assert LOG in capsys.readouterr().err
 
 
 def test_a_line_being_written_is_left_out(tmp_path: Path) -> None:
@@ -307,7 +322,7 @@ def test_per_time_table_and_t_end(tmp_path: Path, capsys: pytest.CaptureFixture)
     # only t = 1 is written inside the window: bed 40 mm, none on top
     assert "| 40.0 | nan | 0.0 % |" in text
     times = (out / "times.md").read_text()
-    weight = bed.buoyant_weight(2000, 30 * bed.DP, 3 * bed.DP)
+    weight = _weight()
     rows = [
         line.split("|")[1:-1] for line in times.splitlines() if line.startswith(("| 1 ", "| 2 "))
     ]

@@ -48,6 +48,8 @@ class Snapshot(Cloud):
     columns
         What was read from where, e.g. ``{"diameters": "2 * radius", "forces": "(not read)"}``
         (readers that know it; printed by ``diffagg import``).
+    extra
+        Other columns a reader was asked for, by name, as the source holds them.
     """
 
     ids: npt.NDArray[np.int64] | None = None
@@ -57,6 +59,7 @@ class Snapshot(Cloud):
     cells: npt.NDArray[np.int64] | None = None
     mesh_case: Path | None = None
     columns: dict[str, str] | None = None
+    extra: dict[str, npt.NDArray[np.float64]] | None = None
 
     @property
     def time_name(self) -> str:

@@ -82,6 +82,7 @@ def _snapshot(
     dt: float | None,
     diameter: float | None,
     forces: Sequence[str] | None,
+    extra: Sequence[str] = (),
 ) -> Snapshot:
     step_text = items.get("TIMESTEP", ("", b""))[1].split()
     try:
@@ -183,7 +184,8 @@ def _snapshot(
     if ids is not None:
         columns["ids"] = "id"
     snap = make_snapshot(path, pos, d, vel, frc, ids, time, step, where)
-    return dataclasses.replace(snap, columns=columns)
+    named = {c: table[:, i] for c, i in zip(extra, _columns(path, where, names, extra))}
+    return dataclasses.replace(snap, columns=columns, extra=named or None)
 
 
 def read(
@@ -192,6 +194,7 @@ def read(
     dt: float | None = None,
     diameter: float | None = None,
     forces: Sequence[str] | None = None,
+    extra: Sequence[str] = (),
 ) -> list[Snapshot]:
     """Read every snapshot of a ``dump custom`` file.
 
@@ -209,6 +212,9 @@ def read(
     forces
         Three column names to read as the fluid force on the particles (none is read
         without them: a dump's ``fx fy fz`` are the total force).
+    extra
+        More columns to read as they are (no unit conversion), into each snapshot's
+        ``extra`` (e.g. ``("mass",)``); a missing one is an error.
 
     Returns
     -------
@@ -252,7 +258,7 @@ def read(
             last_units = block["UNITS"]
         elif last_units is not None:
             block["UNITS"] = last_units
-        snapshots.append(_snapshot(path, block, units, dt, diameter, forces))
+        snapshots.append(_snapshot(path, block, units, dt, diameter, forces, extra))
     return snapshots
 
 
