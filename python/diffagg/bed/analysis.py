@@ -327,7 +327,12 @@ def analyse(
     heights = np.array([r["bed"] for r in window])
     last_cloud = clouds[-1]
     weight = buoyant_weight(
-        logged["parcels"], last_cloud.diameters, last_cloud.densities, bed.rho_f, bed.g_mag, bed.area
+        logged["parcels"],
+        last_cloud.diameters,
+        last_cloud.densities,
+        bed.rho_f,
+        bed.g_mag,
+        bed.area,
     )
     rho_p = float(np.mean(last_cloud.densities))
     # the bed's mean acceleration over the window, per g' = (1 - rho_f/rho_p) g

@@ -210,7 +210,12 @@ def profile(
     rows = _per_time(bed, t, dp, clouds)
     heights = np.array([r["bed"] for r in rows])
     weight = buoyant_weight(
-        logged["parcels"], clouds[-1].diameters, clouds[-1].densities, bed.rho_f, bed.g_mag, bed.area
+        logged["parcels"],
+        clouds[-1].diameters,
+        clouds[-1].densities,
+        bed.rho_f,
+        bed.g_mag,
+        bed.area,
     )
     d_mean = float(np.mean(clouds[-1].diameters))
     method, b_dp = method_of(bed, d_mean)
@@ -265,7 +270,7 @@ def _profile_rows(res: list[dict[str, Any]], key: str) -> str:
             values = r[key + name]
             for i, y in enumerate(heights):
                 for xj, v in zip(r["x"], values[i]):
-                    out.write(f"{head},{quantity},{_num(y, 6)},{_num(xj, 6)},{_num(v)},{window}\n")
+                    out.write(f"{head},{quantity},{_num(y)},{_num(xj)},{_num(v)},{window}\n")
     return out.getvalue()
 
 
