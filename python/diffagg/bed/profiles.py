@@ -38,6 +38,7 @@ the figures ``profiles-<method>.png`` and ``spectra.png``.
 
 from __future__ import annotations
 
+import csv
 import io
 from collections.abc import Sequence
 from pathlib import Path
@@ -256,12 +257,23 @@ def _num(v: float, digits: int = 8) -> str:
     return f"{v:.{digits}g}"
 
 
+def _cell(v: Any) -> str:
+    return _num(v) if isinstance(v, float) else str(v)
+
+
+def _csv(header: Sequence[str], rows: Any) -> str:
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows([_cell(v) for v in row] for row in rows)
+    return out.getvalue()
+
+
 def _profile_rows(res: list[dict[str, Any]], key: str) -> str:
     """profiles.csv (``key`` ``""``) or profiles-se.csv (``key`` ``"se_"``)."""
-    out = io.StringIO()
-    out.write(",".join(PROFILE_COLUMNS) + "\n")
+    rows = []
     for r in res:
-        head = f"{r['name']},{r['method']},{_num(r['U0'], 6)},{_num(r['dx_dp'], 4)},{_num(r['b_dp'], 4)}"
+        head = [r["name"], r["method"], _num(r["U0"], 6), _num(r["dx_dp"], 4), _num(r["b_dp"], 4)]
         window = _num(r["t_end"] - r["t0"], 6)
         for quantity, name, heights in (
             ("voidage", "voidage", r["voidage_heights"]),
@@ -270,39 +282,36 @@ def _profile_rows(res: list[dict[str, Any]], key: str) -> str:
             values = r[key + name]
             for i, y in enumerate(heights):
                 for xj, v in zip(r["x"], values[i]):
-                    out.write(f"{head},{quantity},{_num(y)},{_num(xj)},{_num(v)},{window}\n")
-    return out.getvalue()
+                    rows.append([*head, quantity, float(y), float(xj), float(v), window])
+    return _csv(PROFILE_COLUMNS, rows)
 
 
 def _summary_rows(res: list[dict[str, Any]]) -> str:
-    out = io.StringIO()
-    out.write(",".join(SUMMARY_COLUMNS) + "\n")
+    rows = []
     for r in res:
         s, w, log = r["stats"], r["weight"], r["logged"]
         split = log["split"]
-        values: list[Any] = [
-            r["name"], r["method"], r["U0"], r["dx_dp"], r["b_dp"], r["solver"],
-            f'"{r["status"]}"', s["t_start"], s["t_end"], s["t_end"] - s["t_start"],
-            r["particles"], w, s["mean"], s["mean"] / w, 2 * s["se"] / w, s["std"],
-            2 * s["se_std"], s["f_mean"], 2 * s["se_f_mean"], s["f_dom"], s["f_res"], r["bed"],
-            2 * r["se_bed"], r["above"], log["eps_max"], log["clipped_max"], log["cpu"],
-            log["wall"], r["simulated"], log["cpu"] / r["simulated"],
+        rows.append([
+            r["name"], r["method"], r["U0"], r["dx_dp"], r["b_dp"], r["solver"], r["status"],
+            s["t_start"], s["t_end"], s["t_end"] - s["t_start"], r["particles"], w, s["mean"],
+            s["mean"] / w, 2 * s["se"] / w, s["std"], 2 * s["se_std"], s["f_mean"],
+            2 * s["se_f_mean"], s["f_dom"], s["f_res"], r["bed"], 2 * r["se_bed"], r["above"],
+            log["eps_max"], log["clipped_max"], log["cpu"], log["wall"], r["simulated"],
+            log["cpu"] / r["simulated"],
             *(split.get(p, float("nan")) for p in ("DEM", "locate+exchange")),
             split.get("aggregation", log["cost"]), split.get("interpolation", log["interp"]),
             split.get("fluid", float("nan")),
-        ]  # fmt: skip
-        out.write(",".join(_num(v) if isinstance(v, float) else str(v) for v in values) + "\n")
-    return out.getvalue()
+        ])  # fmt: skip
+    return _csv(SUMMARY_COLUMNS, rows)
 
 
 def _spectra_rows(res: list[dict[str, Any]]) -> str:
-    out = io.StringIO()
-    out.write("run,f_Hz,power\n")
+    rows = []
     for r in res:
         f, P = r["stats"]["f"], r["stats"]["P"]
         keep = f <= 20
-        out.writelines(f"{r['name']},{_num(a)},{_num(b)}\n" for a, b in zip(f[keep], P[keep]))
-    return out.getvalue()
+        rows += [[r["name"], float(a), float(b)] for a, b in zip(f[keep], P[keep])]
+    return _csv(("run", "f_Hz", "power"), rows)
 
 
 def _figures(res: list[dict[str, Any]], out: Path) -> list[str]:
