@@ -53,9 +53,12 @@ density, gravity, the box and the inlet are read from the run (:mod:`diffagg.bed
 - ``DIVERGED`` (written by the case's Allrun when the Courant number passes its limit): the
   run is reported as diverged, without statistics.
 
-Runs are paired across meshes by their label and Δx/d_p: from a name
-``dx<Δx/d_p>-<label>`` (Case 4's), else the run's name and the mesh's Δx (the cells' width
-across the bed) over the particles' mean diameter, taken as 3, 1.5 or 1 d_p within 5 %.
+Runs are paired across meshes by their label and Δx/d_p: from a name with a part
+``dx<Δx/d_p>`` (Case 4's ``dx1-diffusion``, Case 5's ``U0.6-dx1-diffusion``), the label the
+name without it; else the run's name and the mesh's Δx (the cells' width across the bed)
+over the particles' mean diameter, taken as 3, 1.5 or 1 d_p within 5 %. The changes are
+judged (PASS/FAIL) for the runs that smooth (``smoothing`` not ``none`` in
+``constant/diffusionAggregateDict``); PCM's are informative.
 A change or a deviation is judged against its criterion with its 2-standard-error band:
 PASS only if the whole band is inside, FAIL only if it is all outside; otherwise it is
 reported as not resolved, with the window that would resolve it (the band shrinks as

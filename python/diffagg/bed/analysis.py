@@ -291,17 +291,18 @@ NOMINAL_DX = (3.0, 1.5, 1.0)
 
 
 def _dx_and_label(bed: Bed, d_mean: float) -> tuple[float, str, float]:
-    """The run's Δx/d_p and label: from a name ``dx<Δx/d_p>-<label>``, else Δx (the cells'
-    width across the bed) from the mesh and the run's name; and Δx/d_p from the mesh."""
+    """The run's Δx/d_p and label: from a name with a part ``dx<Δx/d_p>`` (Case 4's
+    ``dx1-diffusion``, Case 5's ``U0.6-dx1-diffusion``: the label the name without it),
+    else from the mesh's Δx (the cells' width across the bed; 3, 1.5 or 1 d_p within 5 %)
+    and the run's name; and Δx/d_p from the mesh."""
     width = bed.box.edges[bed.width_axis]
     dx_mesh = float(np.mean(np.diff(width)) / d_mean)
     name = bed.run.name
-    m = re.fullmatch(r"dx([0-9.]+)-(.+)", name)
-    if m is not None:
-        try:
-            return float(m[1]), m[2], dx_mesh
-        except ValueError:
-            pass
+    parts = name.split("-")
+    for i, part in enumerate(parts):
+        m = re.fullmatch(r"dx([0-9]+(?:\.[0-9]+)?)", part)
+        if m is not None and len(parts) > 1:
+            return float(m[1]), "-".join(parts[:i] + parts[i + 1 :]), dx_mesh
     nominal = next((n for n in NOMINAL_DX if abs(dx_mesh / n - 1) < 0.05), dx_mesh)
     return nominal, name, dx_mesh
 
@@ -347,6 +348,7 @@ def analyse(
     last = [d for d in times(bed.run) if (d / alpha_name).is_file()]
     d_mean = float(np.mean(last_cloud.diameters))
     dx, method, dx_mesh = _dx_and_label(bed, d_mean)
+    kind, b_dp = method_of(bed, d_mean)
     area = bed.area
     return {
         **stats,
@@ -359,6 +361,8 @@ def analyse(
         "dx": dx,
         "dx_mesh": dx_mesh,
         "method": method,
+        "kind": kind,
+        "b_dp": b_dp,
         "d_mean": d_mean,
         "n_particles": len(last_cloud.diameters),
         "n": bed.box.cells,

@@ -92,7 +92,7 @@ def _change_line(method: str, c: dict[str, Any], f: dict[str, Any], check: bool)
     for k, crit in CHANGE_CRITERIA.items():
         ch = 100 * (f[k] - c[k]) / c[k]
         band = 200 * np.hypot(c[_SE[k]], f[_SE[k]]) / abs(c[k])
-        judged = f": {verdict(ch, band, crit, window)}" if method.startswith("diffusion") else ""
+        judged = f": {verdict(ch, band, crit, window)}" if c["kind"] == "diffusion" else ""
         parts.append(f"{k} {ch:+.1f} % (± {band:.1f}){judged}")
     f_res = 100 * max(c["f_res"], f["f_res"]) / c["f_dom"]
     ch_dom = 100 * (f["f_dom"] - c["f_dom"]) / c["f_dom"]
@@ -133,7 +133,7 @@ def _check_lines(res: list[dict[str, Any]]) -> list[str]:
             if (method, coarse) in by and (method, fine) in by:
                 lines.append(_change_line(method, by[(method, coarse)], by[(method, fine)], check))
     for r in res:
-        if r["method"].startswith("diffusion"):
+        if r["kind"] == "diffusion":
             share = r["cost"] + r["interp"]
             lines.append(
                 f"- {r['name']}: smoothing + interpolation {100 * share:.1f} % of the step"
