@@ -266,12 +266,14 @@ def test_lammps_dumps_give_the_clouds_bed(tmp_path: Path) -> None:
 
 
 def test_bed_report_of_a_lammps_run(tmp_path: Path) -> None:
-    run = make_run(tmp_path / "runs", "dx3-diffusion")
-    text = bed.report([run], t_start=T0)
-    row = next(line for line in text.splitlines() if line.startswith("| dx3-diffusion"))
+    """Case 5's names pair the meshes: U0.6-dx3-diffusion with U0.6-dx1-diffusion."""
+    runs = [make_run(tmp_path / "runs", f"U0.6-dx{dx}-diffusion") for dx in (3, 1)]
+    text = bed.report(runs, t_start=T0)
+    row = next(line for line in text.splitlines() if line.startswith("| U0.6-dx3-diffusion"))
     assert " | 1.000 | " in row  # mean/W'
+    assert "- U0.6-diffusion: change dx 3 d_p -> 1 d_p: mean +0.0 % (± 0.0): PASS" in text
     # the drag: 0.004 N up against W' over the cross-section
-    res = bed.analyse(run, t_start=T0)
+    res = bed.analyse(runs[0], t_start=T0)
     assert res["drag"] == pytest.approx(0.004 / 4.4e-4)
     assert res["bed"] == pytest.approx(2 * HEIGHTS.mean())
     assert res["H"] == pytest.approx(0.12) and res["W"] == pytest.approx(0.044)
