@@ -75,8 +75,9 @@ def add_profile_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--points", type=int, default=100, help="points of each profile (100)")
     ap.add_argument(
         "--solid",
-        default="lammps",
-        help="the solid fields' suffix: alpha.<solid>Mean, alphaU.<solid>Mean (lammps)",
+        default=None,
+        help="the solid fields' suffix: alpha.<solid>Mean, alphaU.<solid>Mean (default: the "
+        "x cloud's name, constant/lammpsCouplingDict's cloud)",
     )
     ap.add_argument(
         "--tEnd", type=float, default=None, help="the means of the last write time <= T, s"

@@ -8,7 +8,8 @@ From the means the function object ``fieldAverage1`` writes at the run's write t
 - the mean voidage ``alpha.<phase>Mean`` across the width at given heights (default 16.4
   and 31.2 mm) and the mean upward particle velocity at given heights (default 19.9 mm),
   the smoothed solid momentum over the smoothed solid fraction, ``alphaU.<solid>Mean /
-  alpha.<solid>Mean`` (particle-weighted), each averaged over the depth, on ``--points``
+  alpha.<solid>Mean`` (particle-weighted; ``<solid>`` the x cloud's name,
+  ``constant/lammpsCouplingDict``'s ``cloud``, unless given), each averaged over the depth, on ``--points``
   points (default 100) from x = 1 mm to 43 mm across the width (x from the box's side at
   its lowest coordinate, heights from its bottom). The profile is interpolated linearly
   between the cell centres of the structured hex mesh: each column of cells is averaged
@@ -57,7 +58,17 @@ from .analysis import (
     method_of,
     status_of,
 )
-from .case import Bed, entry, inlet_velocity, parsed, particles, pressure_drop, read_bed, times
+from .case import (
+    Bed,
+    entry,
+    inlet_velocity,
+    parsed,
+    particles,
+    pressure_drop,
+    read_bed,
+    times,
+    x_cloud_name,
+)
 from .signal import N_BATCHES, batch_error, batch_se, signal_statistics
 
 __all__ = ["PROFILE_COLUMNS", "SUMMARY_COLUMNS", "batch_means", "profile", "profiles"]
@@ -140,7 +151,7 @@ def profile(
     voidage_heights: Sequence[float] = (0.0164, 0.0312),
     velocity_heights: Sequence[float] = (0.0199,),
     x: npt.ArrayLike | None = None,
-    solid: str = "lammps",
+    solid: str | None = None,
     t_end: float | None = None,
     dumps: str | None = None,
 ) -> dict[str, Any]:
@@ -157,7 +168,7 @@ def profile(
         t0 = float(entry(parsed(control), control, "functions", FIELD_AVERAGE, "timeStart"))
     except ValueError:
         raise ReadError(control, f"{FIELD_AVERAGE}.timeStart: not a number") from None
-    files = _mean_files(bed, solid)
+    files = _mean_files(bed, solid if solid is not None else x_cloud_name(bed.run))
     written = [
         d for d in times(bed.run)
         if float(d.name) > t0 + 1e-9 and (t_end is None or float(d.name) <= t_end + 1e-9)
