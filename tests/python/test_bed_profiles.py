@@ -20,13 +20,16 @@ from diffagg import bed
 from diffagg._cloud import write_cloud
 from diffagg._exceptions import ReadError
 from diffagg._foamio import write_field_list, write_vol_field
-from diffagg.bed.profiles import SUMMARY_COLUMNS
+from diffagg.bed.averaged import SUMMARY_COLUMNS
 from diffagg.cli import main as cli_main
 
 LO, HI, CELLS = (0.0, 0.0, 0.0), (0.044, 0.12, 0.01), (6, 8, 2)
 DP, RHO_P, RHO_F, G = 1.2e-3, 1000.0, 1.2, 9.81
 N_ATOMS = 9240
 T0, DT_WRITE, N_WRITES = 0.2, 0.1, 12  # averaging from 0.2 s, means at 0.3 ... 1.4 s
+#: fieldAverage counts the step ending at timeStart: its means start a step earlier (a long
+#: step here, so that the test tells T_k = totalTime from t_k - timeStart)
+AVERAGE_START = T0 - 0.01
 OMEGA = 2 * np.pi * 1.3
 LAMMPS_DT = 4e-6
 #: the particles of the cloud: heights 10, 20, 30, 70 mm, the same at every time
@@ -52,8 +55,8 @@ def _b(c: np.ndarray) -> np.ndarray:
 
 
 def _running(t: float) -> float:
-    """The mean of cos(w t') over [T0, t]."""
-    return (np.sin(OMEGA * t) - np.sin(OMEGA * T0)) / (OMEGA * (t - T0))
+    """The mean of cos(w t') over [AVERAGE_START, t]."""
+    return _interval(AVERAGE_START, t)
 
 
 def _interval(ta: float, tb: float) -> float:
@@ -154,6 +157,14 @@ def make_run(
             write_vol_field(run / time / "alphaU.lammpsMean", u, boundary=patches)
             write_vol_field(run / time / "U.airMean", u, boundary=patches)
             write_vol_field(run / time / "pMean", 0 * _theta(c), boundary=patches)
+            items = "".join(
+                f"    {f} {{ totalIter {k * 10 + 1}; totalTime {tk - AVERAGE_START!r}; }}\n"
+                for f in ("alpha.air", "U.air", "p", "alpha.lammps", "alphaU.lammps")
+            )
+            _dict(
+                run / time / "uniform/functionObjects/functionObjectProperties",
+                "fieldAverage1\n{\n" + items + "}",
+            )
         write_vol_field(run / time / "alpha.air", 1 - 0 * _theta(c), boundary=patches)
         vel = np.tile([0.0, 0.01 * k, 0.0], (n, 1))
         write_cloud(run, positions, np.full(n, DP), vel, time=time, cloud="lammps")
@@ -206,7 +217,7 @@ def test_profiles_of_a_synthetic_lammps_run(
     assert float(r0["window_s"]) == pytest.approx(1.2)
     t_end = T0 + N_WRITES * DT_WRITE
     ends = [int(g[-1]) + 1 for g in np.array_split(np.arange(N_WRITES), bed.N_BATCHES)]
-    bounds = [T0] + [T0 + DT_WRITE * e for e in ends]
+    bounds = [AVERAGE_START] + [T0 + DT_WRITE * e for e in ends]
     for quantity, y in (("voidage", 0.0164), ("voidage", 0.0312), ("particleVelocityY", 0.0199)):
         mine = [r for r in rows if r["quantity"] == quantity and float(r["y_m"]) == y]
         se = [r for r in se_rows if r["quantity"] == quantity and float(r["y_m"]) == y]
@@ -297,6 +308,12 @@ def test_missing_data_names_the_file(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert str(rho) in capsys.readouterr().err
     assert not out.exists()
     write_field_list(rho, np.full(len(HEIGHTS), RHO_P), "scalarField")
+    props = run / "0.9/uniform/functionObjects/functionObjectProperties"
+    text = props.read_text()
+    props.write_text(text.replace("alpha.lammps {", "alpha.solid {"))
+    with pytest.raises(ReadError, match="no entry 'alpha.lammps' in fieldAverage1"):
+        bed.profile(run)
+    props.write_text(text)
     mean = run / "0.7/alphaU.lammpsMean"
     mean.unlink()
     with pytest.raises(ReadError, match="alphaU.lammpsMean"):
@@ -312,7 +329,7 @@ def test_missing_data_names_the_file(tmp_path: Path, capsys: pytest.CaptureFixtu
 def test_batch_means_of_running_means() -> None:
     """A signal x(t) = t: its running mean from 0 is t/2; the batch means are the midpoints."""
     t = np.arange(1, 13, dtype=float)
-    values, lengths = bed.batch_means(t, 0.0, t / 2)
+    values, lengths = bed.batch_means(t, t / 2)
     np.testing.assert_allclose(lengths, 2.0)
     np.testing.assert_allclose(values, [1, 3, 5, 7, 9, 11])
-    assert len(bed.batch_means(t[:5], 0.0, t[:5] / 2)[0]) == 0
+    assert len(bed.batch_means(t[:5], t[:5] / 2)[0]) == 0

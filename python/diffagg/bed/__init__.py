@@ -64,20 +64,20 @@ PASS only if the whole band is inside, FAIL only if it is all outside; otherwise
 reported as not resolved, with the window that would resolve it (the band shrinks as
 1/sqrt(window)).
 
-``diffagg profiles RUN...`` (:func:`profiles`, :mod:`diffagg.bed.profiles`): the
+``diffagg profiles RUN...`` (:func:`profiles`, :mod:`diffagg.bed.averaged`): the
 time-averaged voidage and particle-velocity profiles across the width from the runs'
 fieldAverage means, their batch standard errors, and a summary per run.
 
 Modules: :mod:`~diffagg.bed.case` (reading a run), :mod:`~diffagg.bed.signal` (the signal
 statistics, batch standard errors, the verdict: one implementation for both commands),
 :mod:`~diffagg.bed.analysis` (one run's statistics), :mod:`~diffagg.bed.report`
-(``results.md`` and figures), :mod:`~diffagg.bed.profiles`, :mod:`~diffagg.bed.cli`.
+(``results.md`` and figures), :mod:`~diffagg.bed.averaged`, :mod:`~diffagg.bed.cli`.
 """
 
 from .analysis import _per_time, analyse, bottom_by_phase, buoyant_weight, drag_series
+from .averaged import batch_means, profile, profiles
 from .case import LOGS, Bed, pressure_drop, read_bed
 from .cli import add_arguments, add_profile_arguments, main, run, run_profiles
-from .profiles import batch_means, profile, profiles
 from .report import report
 from .signal import N_BATCHES, batch_error, signal_statistics, verdict
 

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from .._exceptions import ConfigError
+from .averaged import profiles
 from .case import LOGS
-from .profiles import profiles
 from .report import report
 
 __all__ = ["add_arguments", "add_profile_arguments", "main", "run", "run_profiles"]

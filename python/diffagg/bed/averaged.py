@@ -18,10 +18,12 @@ From the means the function object ``fieldAverage1`` writes at the run's write t
   value); the velocity is the ratio of the interpolated momentum and solid fraction (nan
   where no particle ever was);
 - their standard errors from batch means: the mean M_k written at t_k gives the mean over
-  [t_(k-1), t_k] as ((t_k - t_0) M_k - (t_(k-1) - t_0) M_(k-1)) / (t_k - t_(k-1)); the
-  write intervals after t_0 are grouped into the N_BATCHES batches of ``diffagg bed``
-  (nan with fewer intervals than batches), the velocity's batch values the ratio of the
-  batch means;
+  [t_(k-1), t_k] as (T_k M_k - T_(k-1) M_(k-1)) / (T_k - T_(k-1)), T_k the time averaged
+  by t_k (fieldAverage's ``totalTime`` in ``<t_k>/uniform/functionObjects/
+  functionObjectProperties``: t_k - t_0 and the one step ending at t_0); the write
+  intervals after t_0 are grouped into the N_BATCHES batches of ``diffagg bed`` (nan with
+  fewer intervals than batches), the velocity's batch values the ratio of the batch
+  means;
 - over the same window [t_0, t_end]: the pressure drop's mean against the buoyant weight
   W', its std and power-weighted mean frequency with their 2-standard-error bands, the
   dominant frequency and the spectrum (the functions of ``diffagg bed``), the bed height
@@ -117,25 +119,36 @@ def interpolate(
 
 
 def batch_means(
-    t: npt.ArrayLike, t0: float, means: npt.NDArray[np.float64], n_batches: int = N_BATCHES
+    T: npt.ArrayLike, means: npt.NDArray[np.float64], n_batches: int = N_BATCHES
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """The batch means of running means ``means[k]`` (averaged from ``t0`` to ``t[k]``, the
-    write times after ``t0``): ``n_batches`` groups of consecutive write intervals, each
-    group's mean ``(T_b M_b - T_a M_a) / (T_b - T_a)`` (T = t - t0, M_a the mean at the
-    group's start, 0 at t0); returns them and their lengths (s). Fewer intervals than
-    batches: none."""
-    t = np.asarray(t, dtype=float)
-    if len(t) < n_batches:
+    """The batch means of running means ``means[k]``, each over the time ``T[k]`` since the
+    averaging began (increasing): ``n_batches`` groups of consecutive write intervals, each
+    group's mean ``(T_b M_b - T_a M_a) / (T_b - T_a)`` (M_a the mean at the group's start,
+    T_a = 0 at the averaging's start); returns them and their lengths (s). Fewer intervals
+    than batches: none."""
+    T = np.asarray(T, dtype=float)
+    if len(T) < n_batches:
         return np.empty((0, *means.shape[1:])), np.empty(0)
-    T = np.concatenate([[0.0], t - t0])
     integral = np.concatenate(
-        [np.zeros((1, *means.shape[1:])), (t - t0).reshape(-1, *([1] * (means.ndim - 1))) * means]
+        [np.zeros((1, *means.shape[1:])), T.reshape(-1, *([1] * (means.ndim - 1))) * means]
     )
-    ends = [int(g[-1]) + 1 for g in np.array_split(np.arange(len(t)), n_batches)]
+    T = np.concatenate([[0.0], T])
+    ends = [int(g[-1]) + 1 for g in np.array_split(np.arange(len(T) - 1), n_batches)]
     starts = [0, *ends[:-1]]
     lengths = np.array([T[b] - T[a] for a, b in zip(starts, ends)])
     values = np.array([(integral[b] - integral[a]) / (T[b] - T[a]) for a, b in zip(starts, ends)])
     return values, lengths
+
+
+def averaged_time(folder: Path, field: str) -> float:
+    """The time fieldAverage1 has averaged ``field`` over by the write time ``folder``: its
+    ``totalTime`` in ``<time>/uniform/functionObjects/functionObjectProperties`` (the steps
+    from the one ending at timeStart, so one step more than t - timeStart)."""
+    path = folder / "uniform" / "functionObjects" / "functionObjectProperties"
+    try:
+        return float(entry(parsed(path), path, FIELD_AVERAGE, field, "totalTime"))
+    except ValueError:
+        raise ReadError(path, f"{FIELD_AVERAGE}.{field}.totalTime: not a number") from None
 
 
 def _mean_files(bed: Bed, solid: str) -> dict[str, str]:
@@ -194,13 +207,16 @@ def profile(
             raise ReadError(d / files["momentum"], "expected a volVectorField")
         solid_f.append(interpolate(bed, theta, velocity_heights, x))
         momentum.append(interpolate(bed, bed.sign * mom[:, bed.up], velocity_heights, x))
-    tk = np.array([float(d.name) for d in written])
-    t_last = float(tk[-1])
+    t_last = float(written[-1].name)
+    T = {
+        key: [averaged_time(d, name[: -len("Mean")]) for d in written]
+        for key, name in files.items()
+    }
     with np.errstate(invalid="ignore", divide="ignore"):
         velocity = momentum[-1] / solid_f[-1]
-        b_void, _ = batch_means(tk, t0, np.array(voidage))
-        b_theta, _ = batch_means(tk, t0, np.array(solid_f))
-        b_mom, _ = batch_means(tk, t0, np.array(momentum))
+        b_void, _ = batch_means(T["voidage"], np.array(voidage))
+        b_theta, _ = batch_means(T["solid"], np.array(solid_f))
+        b_mom, _ = batch_means(T["momentum"], np.array(momentum))
         se_void = batch_se(b_void) if len(b_void) else np.full_like(voidage[-1], np.nan)
         se_vel = batch_se(b_mom / b_theta) if len(b_mom) else np.full_like(velocity, np.nan)
 
