@@ -274,6 +274,13 @@ def test_lammps_dumps_give_the_clouds_bed(tmp_path: Path) -> None:
     # the density from the dump's mass: the same weight
     res = bed.analyse(run, t_start=T0, dumps="dump.bed.*")
     assert res["weight"] == pytest.approx(a["weight"])
+    # a dump without the mass: an error naming the file, never a default density
+    dump = run / f"dump.bed.{round(0.5 / LAMMPS_DT)}"
+    dump.write_text(dump.read_text().replace(" diameter mass", " diameter radius"))
+    with pytest.raises(ReadError, match=f"{dump}.*missing column.*mass"):
+        bed.profile(run, dumps="dump.bed.*")
+    with pytest.raises(ReadError, match="no LAMMPS dump file matches"):
+        bed.profile(run, dumps="dump.none.*")
 
 
 def test_bed_report_of_a_lammps_run(tmp_path: Path) -> None:
