@@ -276,9 +276,10 @@ def read_bed(run: PathLike) -> Bed:
     """The scene of one run folder (see the module's description)."""
     run = Path(run)
     found = [s for s, log in LOGS.items() if (run / log).is_file()]
-    if len(found) != 1:
-        what = "none" if not found else "both"
-        raise ReadError(run / LOGS["diffusionDPMFoam"], f"{what} of {' and '.join(LOGS.values())}")
+    if not found:
+        raise ReadError(run, f"no solver log: {' or '.join(LOGS.values())}")
+    if len(found) > 1:
+        raise ReadError(run, f"both {' and '.join(LOGS.values())}: which solver ran it?")
     box = read_box(run)
     path = run / "constant" / "g"
     g = vector(entry(parsed(path), path, "value"), path, "value")
