@@ -10,6 +10,7 @@ interval is known in closed form, and a pressure signal of known mean over whole
 from __future__ import annotations
 
 import csv
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,7 @@ import pytest
 from _bedruns import box_points
 
 from diffagg import bed
-from diffagg._cloud import write_cloud
+from diffagg._cloud import read_cloud, write_cloud
 from diffagg._exceptions import ReadError
 from diffagg._foamio import write_field_list, write_vol_field
 from diffagg.bed.averaged import SUMMARY_COLUMNS
@@ -340,3 +341,26 @@ def test_batch_means_of_running_means() -> None:
     np.testing.assert_allclose(lengths, 2.0)
     np.testing.assert_allclose(values, [1, 3, 5, 7, 9, 11])
     assert len(bed.batch_means(t[:5], t[:5] / 2)[0]) == 0
+
+
+def test_an_x_cloud_written_on_two_ranks(tmp_path: Path) -> None:
+    """diffusionLammpsFoam on 2 ranks writes each rank's atoms into processor<r>/<time>/:
+    the bed's statistics join them."""
+    run = make_run(tmp_path, "fine")
+    whole = bed.profile(run)
+    for d in sorted(run.glob("[0-9]*")):
+        cloud = d / "lagrangian/lammps"
+        if not cloud.is_dir():
+            continue
+        c = read_cloud(run, d.name, "lammps")
+        for rank, part in enumerate((slice(0, 1), slice(1, None))):
+            write_cloud(
+                run / f"processor{rank}", c.positions[part], c.diameters[part],
+                c.velocities[part], time=d.name, cloud="lammps",
+            )  # fmt: skip
+            rho = run / f"processor{rank}" / d.name / "lagrangian/lammps/rho"
+            write_field_list(rho, np.full(len(c.diameters[part]), RHO_P), "scalarField")
+        shutil.rmtree(cloud)
+    split = bed.profile(run)
+    assert split["bed"] == whole["bed"] and split["above"] == whole["above"]
+    assert split["weight"] == whole["weight"]
