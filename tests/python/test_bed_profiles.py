@@ -364,3 +364,27 @@ def test_an_x_cloud_written_on_two_ranks(tmp_path: Path) -> None:
     split = bed.profile(run)
     assert split["bed"] == whole["bed"] and split["above"] == whole["above"]
     assert split["weight"] == whole["weight"]
+
+
+def test_a_later_window_from_the_running_means(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """--tStart: the window from a later written time, its means recovered exactly from the
+    running means (the averaging began at timeStart); the pressure over the same window."""
+    make_run(tmp_path / "runs", "fine")
+    monkeypatch.chdir(tmp_path)
+    assert cli_main(["profiles", "runs/fine", "--tStart", "0.55", "--out", "late"]) == 0
+    rows = _read(tmp_path / "late/profiles.csv")
+    se_rows = _read(tmp_path / "late/profiles-se.csv")
+    t_end = T0 + N_WRITES * DT_WRITE
+    mine = [r for r in rows if r["quantity"] == "voidage" and float(r["y_m"]) == 0.0164]
+    x = _expected_x(np.array([float(r["x_m"]) for r in mine]))
+    c = np.column_stack([x, np.full_like(x, 0.0164), np.full_like(x, 0.005)])
+    exact = _a(c) + _b(c) * _interval(0.6, t_end)  # the first written time >= 0.55
+    np.testing.assert_allclose([float(r["value"]) for r in mine], exact, rtol=1e-6)
+    assert float(mine[0]["window_s"]) == pytest.approx(t_end - 0.6)
+    assert all(float(r["value"]) > 0 for r in se_rows)
+    s = _read(tmp_path / "late/summary.csv")[0]
+    assert float(s["t_start_s"]) == pytest.approx(0.6)
+    assert cli_main(["profiles", "runs/fine", "--tStart", "1.35", "--out", "none"]) != 0
+    assert not (tmp_path / "none").exists()

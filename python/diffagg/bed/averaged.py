@@ -167,8 +167,13 @@ def profile(
     solid: str | None = None,
     t_end: float | None = None,
     dumps: str | None = None,
+    t_start: float | None = None,
 ) -> dict[str, Any]:
-    """One run's profiles, their standard errors and its summary (see the module)."""
+    """One run's profiles, their standard errors and its summary (see the module).
+
+    ``t_start`` (later than fieldAverage1's timeStart): the window starts at the first
+    written time at or after it instead, its means recovered from the running means,
+    ``(T_k M_k - T_s M_s) / (T_k - T_s)`` with s that written time."""
     bed = read_bed(run)
     x = np.linspace(0.001, 0.043, 100) if x is None else np.asarray(x, dtype=float)
     if np.any(x < 0) or np.any(x > bed.width):
@@ -212,6 +217,23 @@ def profile(
         key: [averaged_time(d, name[: -len("Mean")]) for d in written]
         for key, name in files.items()
     }
+    if t_start is not None and t_start > t0 + 1e-9:
+        later = [k for k, d in enumerate(written) if float(d.name) >= t_start - 1e-9]
+        if len(later) < 2:
+            raise ConfigError(
+                f"{bed.run}: --tStart {t_start:g}: fewer than two written times from it to "
+                f"{t_last:g} s"
+            )
+        s0 = later[0]
+        t0 = float(written[s0].name)
+        series = {"voidage": voidage, "solid": solid_f, "momentum": momentum}
+        for key, values in series.items():
+            Ts, Ms = T[key][s0], values[s0]
+            values[:] = [
+                (T[key][k] * values[k] - Ts * Ms) / (T[key][k] - Ts)
+                for k in range(s0 + 1, len(values))
+            ]
+            T[key] = [T[key][k] - Ts for k in range(s0 + 1, len(T[key]))]
     with np.errstate(invalid="ignore", divide="ignore"):
         velocity = momentum[-1] / solid_f[-1]
         b_void, _ = batch_means(T["voidage"], np.array(voidage))

@@ -82,6 +82,13 @@ def add_profile_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument(
         "--tEnd", type=float, default=None, help="the means of the last write time <= T, s"
     )
+    ap.add_argument(
+        "--tStart",
+        type=float,
+        default=None,
+        help="the window from the first write time >= T, s, its means from the running means "
+        "(default: fieldAverage1's timeStart)",
+    )
     ap.add_argument("--out", type=Path, default=None, help="folder of the tables and figures")
 
 
@@ -121,6 +128,7 @@ def run_profiles(a: argparse.Namespace) -> int:
         solid=a.solid,
         t_end=a.tEnd,
         dumps=a.dumps,
+        t_start=a.tStart,
     )
     out = a.out if a.out is not None else runs[0].parent
     for r in res:
