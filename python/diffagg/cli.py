@@ -27,9 +27,10 @@ from ._case import (
     write_fv_schemes,
     write_fv_solution,
 )
+from ._checks import check_conservation, format_results
 from ._cloud import Cloud, cloud_times, latest_time, read_cloud, write_cloud
 from ._exceptions import ConfigError, DiffaggError
-from ._runner import cell_volumes, output_fields, read_field, run_aggregate
+from ._runner import output_fields, read_field, run_aggregate
 from ._scenes import CLOUDS, MESHES, box_mesh, make_scene, mesh_cell_count, random_cloud, tet_mesh
 from ._settings import AggregateSettings
 
@@ -142,32 +143,6 @@ def _build_demo(case: Path, cells: int, seed: int) -> Cloud:
     return read_cloud(case)
 
 
-def _balance(case: Path, cloud: Cloud) -> dict[str, float]:
-    """Cell integrals versus particle sums, relative to the particle sums."""
-    volumes = cell_volumes(case)
-    alpha = read_field(case, "0", "alpha.particles")
-    velocity = read_field(case, "0", "U.particles")
-    force = read_field(case, "0", "F.particles")
-    vp = cloud.volumes
-    solid = vp.sum()
-    momentum = (vp[:, None] * cloud.velocities).sum(axis=0)
-    f_total = cloud.forces.sum(axis=0)
-    return {
-        "sum Vp": solid,
-        "sum alpha V": float(alpha @ volumes),
-        "alpha error": abs(alpha @ volumes - solid) / solid,
-        "U error": float(
-            np.abs((alpha * volumes) @ velocity - momentum).max()
-            / np.abs(vp[:, None] * cloud.velocities).sum(axis=0).max()
-        ),
-        "F error": float(
-            np.abs(volumes @ force + f_total).max() / np.abs(cloud.forces).sum(axis=0).max()
-        ),
-        "alpha max": float(alpha.max()),
-        "alpha min": float(alpha.min()),
-    }
-
-
 def _demo(args: argparse.Namespace) -> int:
     case = Path(args.folder)
     start = time.perf_counter()
@@ -177,15 +152,12 @@ def _demo(args: argparse.Namespace) -> int:
     fields = {}
     for nprocs in (1, args.np):
         summary = run_aggregate(case, nprocs=nprocs, time="0")
-        numbers = _balance(case, cloud)
+        results = check_conservation(case, "0", "particles", DEMO_TOLERANCE, particles=cloud)
         fields[nprocs] = read_field(case, "0", "alpha.particles")
         print(f"\n--- {nprocs} rank(s): summary.json\n{json.dumps(summary, indent=2)}")
         print(f"--- {nprocs} rank(s): cell integrals vs particle sums (Python side)")
-        for key, value in numbers.items():
-            print(f"    {key:<12} {value:.17g}")
-        for key in ("alpha error", "U error", "F error"):
-            if not numbers[key] <= DEMO_TOLERANCE:
-                failures.append(f"{nprocs} rank(s): {key} {numbers[key]:.3g} > {DEMO_TOLERANCE}")
+        print(format_results(results, details=True))
+        failures += [f"{nprocs} rank(s): {r}" for r in results if not r.passed]
     diff = float(np.abs(fields[1] - fields[args.np]).max() / np.abs(fields[1]).max())
     print(f"\nserial vs {args.np} ranks: max |alpha difference| / max alpha = {diff:.3g}")
     if not diff <= DEMO_TOLERANCE:
