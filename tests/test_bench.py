@@ -27,7 +27,7 @@ def scene(tmp_path_factory: pytest.TempPathFactory) -> bench.Scene:
 @pytest.fixture(scope="module")
 def runner(scene: bench.Scene) -> bench.Bench:
     b = bench.Bench(scene.case.parent, quick=True, nprocs=2, log=lambda text: None)
-    b.probe(scene)
+    b.probe()
     return b
 
 

@@ -14,7 +14,7 @@ mean solid fraction 0.3):
 
 Rows (``--quick`` runs a subset on ``box32``/``box64`` only):
 
-* the utility with every seeding/smoothing model it has (probed from its own error message),
+* the utility with every seeding/smoothing model it has (as ``diffusionAggregate -listModels`` lists them),
   ``N`` from 1 to 64, and the solver routes (matrix reuse, tolerance, PCG/DIC or GAMG);
 * the SediFoam-style peer baseline: implicit Euler, ``N = 6``, every component solved on its own,
   PCG/DIC at 1e-10, matrix re-assembled for every solve (``reuseMatrix false``);

@@ -140,20 +140,27 @@ class Bench:
 
     # -- capabilities -------------------------------------------------------------------
 
-    def probe(self, scene: Scene) -> None:
-        """Models the utility has (from its own list of valid types) and the reuseMatrix key."""
-        for key, attr in (("smoothing", "smoothing_models"), ("seeding", "seeding_models")):
-            write_aggregate_dict(scene.case, bandwidth=6, **{key: "diffaggBenchProbe"})
-            try:
-                _run_program(scene.case, UTILITY, [], 1, "log.probe")
-                names: list[str] = []
-            except FoamError as exc:
-                text = str(exc)
-                inside = text[text.find("(", text.find("Valid")) + 1 :]
-                names = inside[: inside.find(")")].split()
-            setattr(self, attr, names)
-        lib = Path(_env()["FOAM_USER_LIBBIN"]) / "libdiffusionAggregation.so"
-        self.reuse_ok = lib.is_file() and b"reuseMatrix" in lib.read_bytes()
+    def probe(self) -> None:
+        """Models the utility has and whether it reads reuseMatrix: its own list,
+        ``diffusionAggregate -listModels``."""
+        r = subprocess.run(
+            [UTILITY, "-listModels"],
+            cwd=self.work,
+            env=_env(),
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        listed = {
+            key.strip(): value.split()
+            for key, sep, value in (line.partition(":") for line in r.stdout.splitlines())
+            if sep
+        }
+        if r.returncode != 0 or not {"seeding", "smoothing", "keys"} <= set(listed):
+            raise FoamError(UTILITY, None, f"-listModels: {r.stdout}{r.stderr}", r.returncode)
+        self.smoothing_models = listed["smoothing"]
+        self.seeding_models = listed["seeding"]
+        self.reuse_ok = "reuseMatrix" in listed["keys"]
         self.log(
             f"utility: smoothing {self.smoothing_models}, seeding {self.seeding_models}, "
             f"reuseMatrix {'supported' if self.reuse_ok else 'not supported by this build'}"

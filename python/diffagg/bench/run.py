@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             f"scene box{n}: {n**3} cells, {scenes[f'box{n}'].n_particles} particles "
             f"({scenes[f'box{n}'].build_time:.1f} s)"
         )
-    bench.probe(scenes["box32"])
+    bench.probe()
     main_scene = scenes["box64"]
     big = scenes["box64"] if quick else scenes["box128"]
     small = scenes["box32"]
