@@ -5,6 +5,12 @@ OpenFOAM's file format is text, except that in ``format binary`` files a contigu
 Only the small text parts (header, keywords) are tokenised here; list contents go straight
 through :func:`numpy.frombuffer` (binary) or :func:`numpy.fromstring` (ASCII), which keeps a
 10^6-entry list well below a second either way.
+
+One module, and longer than most, for one job -- OpenFOAM's file format: the tokeniser, the
+``FoamFile`` header, the ``arch`` and ``format`` rules and the binary list layout are shared by
+every reader here (lists, volFields, ``boundary``, the polyMesh of :func:`read_poly_mesh`) and
+mirrored by every writer; splitting reading from writing would put those rules in two places
+or make the halves import each other's private parts.
 """
 
 from __future__ import annotations
@@ -30,6 +36,7 @@ __all__ = [
     "read_field_list",
     "read_header",
     "read_list_length",
+    "read_poly_mesh",
     "read_vol_field",
     "write_boundary",
     "write_field_list",
@@ -546,6 +553,40 @@ def write_boundary(case: PathLike, patches: Mapping[str, Mapping[str, Entry]]) -
     header = _header("polyBoundaryMesh", "boundary", False, "constant/polyMesh")
     _atomic_write(path, [header, "".join(body).encode(), _FOOTER])
     return path
+
+
+def read_poly_mesh(
+    case: PathLike,
+) -> tuple[FloatArray, list[IntArray], IntArray, IntArray]:
+    """Read ``constant/polyMesh`` (points, faces, owner, neighbour), ASCII or binary.
+
+    Returns
+    -------
+    points, faces, owner, neighbour
+        ``(n_points, 3)``, a list of vertex-label arrays, ``(n_faces,)``, ``(n_internal,)``.
+    """
+    mesh = Path(case) / "constant" / "polyMesh"
+    points = read_field_list(mesh / "points")
+    owner = read_field_list(mesh / "owner").astype(np.int64)
+    neighbour = read_field_list(mesh / "neighbour").astype(np.int64)
+    scanner, header = _open(mesh / "faces")
+    cls = header.get("class", "")
+    if cls == "faceCompactList":
+        binary = _format_of(header, mesh / "faces")
+        arch = _arch(header, mesh / "faces")
+        offsets = _read_list(scanner, "label", binary, arch).astype(np.int64)
+        labels = _read_list(scanner, "label", binary, arch).astype(np.int64)
+        faces = [labels[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
+    elif cls == "faceList":
+        body = scanner.data[scanner.pos :].decode()
+        start = body.index("(")
+        faces = [
+            np.array(m.group(1).split(), dtype=np.int64)
+            for m in re.finditer(r"\d+\s*\(([^()]*)\)", body[start + 1 :])
+        ]
+    else:
+        raise ReadError(mesh / "faces", f"unknown faces class {cls!r}")
+    return points, faces, owner, neighbour
 
 
 # ----------------------------------------------------------------------------------------- writing
