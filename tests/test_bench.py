@@ -60,10 +60,10 @@ def test_pareto_front() -> None:
     assert bench.pareto_front(pts) == [(0.5, 9.0), (1.0, 5.0), (3.0, 1.0)]
 
 
-def test_scene_reference_is_conservative(scene: bench.Scene) -> None:
-    ref = scene.reference(6, 7)
+def test_scene_reference_is_conservative(scene: bench.Scene, runner: bench.Bench) -> None:
+    ref = runner.reference(scene, 6, 7)
     w = scene.weights(7)
-    integral = ref.T @ scene.volumes
+    integral = ref.T @ scene.cell_volumes
     np.testing.assert_allclose(integral, w.sum(axis=0), rtol=1e-9, atol=1e-9 * np.abs(w).sum())
 
 

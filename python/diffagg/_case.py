@@ -20,6 +20,7 @@ from ._settings import AggregateSettings
 __all__ = [
     "decomposition_settings",
     "ensure_decompose_par_dict",
+    "prepare_case",
     "write_aggregate_dict",
     "write_control_dict",
     "write_decompose_par_dict",
@@ -183,6 +184,40 @@ def write_fv_solution(
     }
     content.update(entries)
     return write_dictionary(Path(case) / "system" / "fvSolution", content)
+
+
+def prepare_case(
+    case: PathLike, laplacian: str = "Gauss linear corrected", keep: bool = False
+) -> Path:
+    """Set up a case folder: ``0/``, ``constant/`` and the minimal ``system/`` dictionaries
+    (``controlDict`` binary, ``fvSchemes`` with ``laplacian``, ``fvSolution``).
+
+    Parameters
+    ----------
+    case
+        The case folder (created).
+    laplacian
+        The ``laplacianSchemes`` default of ``fvSchemes``.
+    keep
+        Leave dictionaries that exist (a mesh builder in a user's case); otherwise write all
+        three.
+
+    Returns
+    -------
+    pathlib.Path
+        The case folder.
+    """
+    case = Path(case)
+    for folder in ("0", "constant", "system"):
+        (case / folder).mkdir(parents=True, exist_ok=True)
+    system = case / "system"
+    if not (keep and (system / "controlDict").is_file()):
+        write_control_dict(case, binary=True)
+    if not (keep and (system / "fvSchemes").is_file()):
+        write_fv_schemes(case, laplacian=laplacian)
+    if not (keep and (system / "fvSolution").is_file()):
+        write_fv_solution(case)
+    return case
 
 
 def write_aggregate_dict(

@@ -17,8 +17,8 @@ import numpy.typing as npt
 
 from ._cloud import DEFAULT_CLOUD, Cloud, read_cloud
 from ._exceptions import ConfigError, PathLike
+from ._meshes import check_mesh, mesh_cell_count
 from ._runner import cell_volumes, output_fields, read_field, run_aggregate
-from ._scenes import check_mesh, mesh_cell_count
 
 __all__ = [
     "CheckResult",

@@ -352,7 +352,7 @@ def _decompose(case: Path, nprocs: int, time: str | None, decomposition: str) ->
 
 
 def _cell_count(case: Path) -> int:
-    from ._scenes import mesh_cell_count
+    from ._meshes import mesh_cell_count
 
     return mesh_cell_count(case)
 

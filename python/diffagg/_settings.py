@@ -197,6 +197,11 @@ class AggregateSettings:
                 )
         return settings
 
+    def replace(self, **entries: Entry) -> AggregateSettings:
+        """A copy with the given keys set (``<model>Coeffs=`` too; ``None`` removes a key),
+        checked as :meth:`from_entries` checks them."""
+        return AggregateSettings.from_entries({**self.entries(), **entries})
+
     def full(self) -> AggregateSettings:
         """A copy with every unset key at the utility's default (``outputs`` stays automatic)."""
         out = AggregateSettings(**{f.name: getattr(self, f.name) for f in fields(self)})

@@ -22,16 +22,17 @@ import numpy as np
 
 from ._case import (
     AGGREGATE_DICT,
+    prepare_case,
     write_aggregate_dict,
     write_control_dict,
-    write_fv_schemes,
-    write_fv_solution,
 )
 from ._checks import check_conservation, format_results
 from ._cloud import Cloud, cloud_times, latest_time, read_cloud, write_cloud
+from ._clouds import CLOUDS, random_cloud
 from ._exceptions import ConfigError, DiffaggError
+from ._meshes import MESHES, box_mesh, mesh_cell_count, tet_mesh
 from ._runner import output_fields, read_field, run_aggregate
-from ._scenes import CLOUDS, MESHES, box_mesh, make_scene, mesh_cell_count, random_cloud, tet_mesh
+from ._scenes import make_scene
 from ._settings import AggregateSettings
 
 #: relative tolerance of the conservation and serial-versus-parallel checks of ``demo``
@@ -92,7 +93,7 @@ def _init(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     _existing_case(args.case, args.np)
     if args.check_mesh:
-        from ._scenes import check_mesh
+        from ._meshes import check_mesh
 
         check_mesh(args.case)
     path = args.case / "system" / AGGREGATE_DICT
@@ -131,9 +132,7 @@ def _build_demo(case: Path, cells: int, seed: int) -> Cloud:
     d = 1e-3
     length = cells * d
     box_mesh(case, (cells,) * 3, (length,) * 3, patches="wall")
-    write_control_dict(case, binary=True)
-    write_fv_schemes(case, laplacian="Gauss linear uncorrected")
-    write_fv_solution(case)
+    prepare_case(case, laplacian="Gauss linear uncorrected")
     n = round(0.30 * length**3 / (np.pi * d**3 / 6))
     positions, diameters = random_cloud(n, ((0, 0, 0), (length,) * 3), d, seed=seed)
     rng = np.random.default_rng(seed + 1)
@@ -477,9 +476,9 @@ def _parser() -> argparse.ArgumentParser:
         help="make a mesh (checkMesh) and a particle cloud in a new case",
         description="Make a case: a mesh that passes checkMesh, a cloud with velocities and "
         "forces, and system/diffusionAggregateDict.\n\nmeshes:\n"
-        + "\n".join(f"  {k:<8} {v}" for k, v in MESHES.items())
+        + "\n".join(f"  {k:<8} {v.description}" for k, v in MESHES.items())
         + "\nclouds:\n"
-        + "\n".join(f"  {k:<13} {v}" for k, v in CLOUDS.items()),
+        + "\n".join(f"  {k:<13} {v.description}" for k, v in CLOUDS.items()),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     scene.add_argument("case", type=Path, help="case folder to create")

@@ -22,8 +22,8 @@ import numpy.typing as npt
 
 from ._cloud import DEFAULT_CLOUD, read_cloud
 from ._exceptions import ConfigError, PathLike, ReadError
+from ._meshes import mesh_cell_count
 from ._runner import cell_volumes, read_field
-from ._scenes import mesh_cell_count
 
 __all__ = [
     "foam_grid",

@@ -41,10 +41,11 @@ from ._config import (
     relative_l2,
 )
 from .methods import Method, Row
+from .scenes import box_cells, exact_reference
 
 if TYPE_CHECKING:
+    from .._scenes import Scene
     from ._config import Array
-    from .scenes import Scene
 
 
 @dataclasses.dataclass
@@ -137,6 +138,11 @@ class Bench:
         self.seeding_models: list[str] = []
         self.reuse_ok = False
         self.extra: dict[str, Any] = {}
+        #: exact references per (scene, b, components), and the time spent computing them
+        self.references: dict[tuple[str, float, int], Array] = {}
+        self.reference_time = 0.0
+        #: ranks each scene's case is decomposed into
+        self.decomposed: dict[str, int] = {}
 
     # -- capabilities -------------------------------------------------------------------
 
@@ -179,11 +185,23 @@ class Bench:
     # -- the utility -----------------------------------------------------------------------
 
     def decompose(self, scene: Scene, nprocs: int) -> None:
-        if scene.decomposed == nprocs:
+        if self.decomposed.get(scene.name) == nprocs:
             return
         write_decompose_par_dict(scene.case, nprocs, "simple", divisions=(nprocs, 1, 1))
         run_application(scene.case, "decomposePar", ["-force", "-time", "0"])
-        scene.decomposed = nprocs
+        self.decomposed[scene.name] = nprocs
+
+    def reference(self, scene: Scene, bandwidth_rel: float, n_comp: int) -> Array:
+        """``(n_cells, n_comp)`` exact densities of a scene for ``b = bandwidth_rel d_p``,
+        computed once (:func:`exact_reference`)."""
+        for (name, b, c), ref in self.references.items():
+            if name == scene.name and b == bandwidth_rel and c >= n_comp:
+                return ref[:, :n_comp]
+        start = time.perf_counter()
+        ref = exact_reference(scene, bandwidth_rel, n_comp)
+        self.reference_time += time.perf_counter() - start
+        self.references[(scene.name, bandwidth_rel, ref.shape[1])] = ref
+        return ref
 
     def utility(
         self,
@@ -296,9 +314,9 @@ class Bench:
         momentum: Array | None,
         force: Array | None,
     ) -> None:
-        n_comp = 7 if all_fields and scene.kind == "box" else 1
-        ref = scene.reference(b, n_comp)
-        vol = scene.volumes
+        n_comp = 7 if all_fields and scene.mesh == "box" else 1
+        ref = self.reference(scene, b, n_comp)
+        vol = scene.cell_volumes
         row.err_alpha = relative_l2(alpha, ref[:, 0], vol)
         w = scene.weights(7 if all_fields else 1)
         sums = w.sum(axis=0)
@@ -327,7 +345,7 @@ class Bench:
         sigma = b / _SQRT2
         smooth = [
             gaussian_filter(
-                fields[:, c].reshape((scene.n,) * 3, order="F"), sigma, mode="reflect"
+                fields[:, c].reshape((box_cells(scene),) * 3, order="F"), sigma, mode="reflect"
             ).ravel(order="F")
             for c in range(n_comp)
         ]
@@ -485,15 +503,15 @@ class Bench:
 
 
 def _pcm_box(scene: Scene, n_comp: int) -> Array:
-    return _pcm_box_weights(scene, scene.positions, scene.weights(n_comp))
+    return _pcm_box_weights(scene, scene.cloud.positions, scene.weights(n_comp))
 
 
 def _pcm_box_weights(scene: Scene, positions: Array, weights: Array) -> Array:
     """PCM on a box: host cell by ``floor(x / dx)``, cells x fastest; ``(n_cells, C)``."""
-    n = scene.n
-    ijk = np.clip((positions / (scene.length / n)).astype(np.int64), 0, n - 1)
+    n = box_cells(scene)
+    ijk = np.clip((positions / (float(scene.lengths[0]) / n)).astype(np.int64), 0, n - 1)
     cell = ijk[:, 0] + n * (ijk[:, 1] + n * ijk[:, 2])
-    vol = scene.volumes
+    vol = scene.cell_volumes
     return np.column_stack(
         [
             np.bincount(cell, weights=weights[:, c], minlength=n**3) / vol

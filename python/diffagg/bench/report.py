@@ -252,7 +252,7 @@ def write_docs(result: dict[str, Any], out: Path, command: str) -> Path:
     )
     scenes: dict[str, Scene] = result["scenes"]
     scene_lines = "\n".join(
-        f"| {s.name} | {s.kind} | {s.n_cells} | {s.n_particles} | {s.faces_per_cell:.2f} | {s.build_time:.1f} |"
+        f"| {s.name} | {s.mesh} | {s.n_cells} | {s.n_particles} | {s.faces_per_cell:.2f} | {s.build_time:.1f} |"
         for s in scenes.values()
     )
     n_fail = sum(1 for t in targets if t.verdict == "FAIL")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import tempfile
 import time
 from pathlib import Path
@@ -210,7 +209,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _save_state(work: Path, state: dict[str, Any]) -> None:
-    """Pickle what the targets and the docs need (scenes without their clouds) into the work
+    """Pickle what the targets and the docs need (the scenes, the rows) into the work
     folder, so that a report can be regenerated without rerunning the measurements."""
     import pickle
 
@@ -218,17 +217,14 @@ def _save_state(work: Path, state: dict[str, Any]) -> None:
     for key, value in state.items():
         if key in ("args", "log", "lines"):
             continue
-        if key == "scenes":
-            value = {
-                name: dataclasses.replace(
-                    sc, positions=None, velocities=None, forces=None, references={}
-                )
-                for name, sc in value.items()
-            }
         if isinstance(value, Scene):
             continue
         if key == "bench":
-            value = {"rows": value.rows, "reuse_ok": value.reuse_ok}
+            value = {
+                "rows": value.rows,
+                "reuse_ok": value.reuse_ok,
+                "reference_time": value.reference_time,
+            }
         keep[key] = value
     try:
         with open(work / "bench-state.pickle", "wb") as out:
@@ -289,7 +285,7 @@ def report_from_state(work: Path) -> dict[str, Any]:
         "default_targets": len(of_default),
         "best": st["best"].label,
         "elapsed": st["elapsed"],
-        "reference_time": sum(sc.reference_time for sc in scenes.values()),
+        "reference_time": st["bench"]["reference_time"],
         "scenes": scenes,
         "overhead": st["overhead"],
         "cost_model": models,
