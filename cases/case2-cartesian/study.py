@@ -28,19 +28,13 @@ DP, NBOX, NP, B = 1e-3, 64, 2000, 6.0
 L = NBOX * DP
 BD = ("wall", "wall", "empty")
 SOLVER = {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-14, "relTol": 0}
+#: the rows' dictionary: PCM unless a row names its seeding (the utility's default is firstMoment)
+BASE = diffagg.AggregateSettings(bandwidth=B, outputs=["alpha"], solver=SOLVER, seeding="centroid")
 
 
 def run(case: Path, **entries: Any) -> tuple[np.ndarray, dict[str, Any], float]:
     """Run diffusionAggregate with these dictionary entries: alpha, summary, wall time."""
-    # PCM unless a row names its seeding (the utility's default is firstMoment)
-    base: dict[str, Any] = {
-        "bandwidth": B,
-        "outputs": ["alpha"],
-        "solver": SOLVER,
-        "seeding": "centroid",
-    }
-    base.update(entries)
-    diffagg.write_aggregate_dict(case, **base)
+    diffagg.write_aggregate_dict(case, BASE.replace(**entries))
     t = time.perf_counter()
     summary = diffagg.run_aggregate(case)
     return diffagg.read_field(case, "0", "alpha.particles"), summary, time.perf_counter() - t

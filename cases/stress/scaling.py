@@ -21,10 +21,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from stress import RESULTS, ROOT, RUN, _fresh, _measured_run
+from stress import RESULTS, ROOT, RUN, _fresh, _measured_run, aggregate_dict
 
 import diffagg
-from hard._hard import Box, aggregate_dict, random_particles
+from diffagg._clouds import random_particles
+from diffagg.reference.box import Box
 
 DOC = ROOT / "docs" / "scaling.md"
 BEGIN, END = "<!-- scaling table: begin -->", "<!-- scaling table: end -->"

@@ -33,14 +33,13 @@ from typing import Any
 
 import numpy as np
 
+import diffagg
+from diffagg import _awkward_meshes as _meshes
+from diffagg._clouds import random_particles
+from diffagg.reference.box import Box, fv_1d, gaussian_at, gaussian_box
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
-sys.path[:0] = [str(ROOT / "python"), str(ROOT / "tests")]
-
-import diffagg
-from hard import _meshes
-from hard._hard import Box, aggregate_dict, conservation, gaussian_box, random_particles
-from hard.test_meshes import gaussian_at
 
 RUN = HERE / "run"
 RESULTS = HERE / "results"
@@ -75,6 +74,19 @@ def _row(case: str, expectation: str, ok: bool | None, conservation_error=None, 
             for k, v in extra.items()
         },
     }
+
+
+def aggregate_dict(case: Path, absolute: float | None = None, **entries: Any) -> None:
+    """diffusionAggregateDict: the plain configuration with ``entries`` on top (``absolute``:
+    the bandwidth in metres)."""
+    diffagg.write_aggregate_dict(case, diffagg.AggregateSettings.plain(absolute, **entries))
+
+
+def conservation(case: Path, p: dict[str, np.ndarray]) -> dict[str, float]:
+    """diffagg.check_conservation of the case against the particles ``p``: volume (and
+    momentum, force) -> relative error."""
+    cloud = diffagg.Cloud(p["positions"], p["diameters"], p.get("velocities"), p.get("forces"))
+    return {r.name.split()[0]: r.value for r in diffagg.check_conservation(case, particles=cloud)}
 
 
 def _fresh(path: Path) -> Path:
@@ -162,7 +174,7 @@ def mesh() -> list[dict[str, Any]]:
                                     ["-fields", f"({ALPHA})", "-noLagrangian", "-withZero"])  # fmt: skip
         a = diffagg.read_field(case, "0", ALPHA)
         fields[nprocs] = a
-        err = conservation(case, p)["alpha"]
+        err = conservation(case, p)["volume"]
         extra = {"peakRSS_MB": rss / 2**20, "wall_s": wall,
                  **{f"t_{k}": v for k, v in summary.get("timing", {}).items()}}  # fmt: skip
         if nprocs > 1:
@@ -201,7 +213,7 @@ def schemes() -> list[dict[str, Any]]:
             x = np.asarray(domain.centre) + rng.uniform(-0.0015, 0.0015, (4, 3))
             d = np.full(4, 1e-3)
             diffagg.write_cloud(case, x, d)
-            aggregate_dict(case, bandwidth=b, bandwidthMode="absolute", smoothing="none",
+            aggregate_dict(case, absolute=b, smoothing="none",
                            outputs=["alpha"])  # fmt: skip
             diffagg.run_aggregate(case)
             pcm = diffagg.read_field(case, "0", ALPHA)
@@ -216,7 +228,7 @@ def schemes() -> list[dict[str, Any]]:
             for scheme in SCHEMES:
                 out = {}
                 for n_steps in (1, 8, 64):
-                    aggregate_dict(case, bandwidth=b, bandwidthMode="absolute", outputs=["alpha"],
+                    aggregate_dict(case, absolute=b, outputs=["alpha"],
                                    laplacian=f'"Gauss linear {scheme}"',
                                    implicitEulerCoeffs={"nSteps": n_steps})  # fmt: skip
                     s = diffagg.run_aggregate(case)
@@ -247,8 +259,6 @@ def schemes() -> list[dict[str, Any]]:
 # -------------------------------------------------------------------------------------- aspect
 def aspect() -> list[dict[str, Any]]:
     """Rods of aspect ratio 1 ... 10^4 (and a 10x jump): iterations, 1D-scheme error."""
-    from hard.test_meshes import _fv1d
-
     rows = []
     D_P, B = 1e-3, 3.0
     D = (B * D_P) ** 2 / 4
@@ -276,7 +286,7 @@ def aspect() -> list[dict[str, Any]]:
             pcm = np.bincount(bins, np.pi / 6 * p["diameters"] ** 3, n_slabs) / (
                 np.diff(x_edges) * width**2
             )
-            dev = float(np.abs(mean - _fv1d(x_edges, pcm, D, 8)).max() / mean.max())
+            dev = float(np.abs(mean - fv_1d(x_edges, pcm, D, 8)).max() / mean.max())
             dy = width / 3
             explicit_n = math.ceil(2 * D * (1 / 1e-3**2 + 2 / dy**2))  # dt <= 1/sum 2D/dx_i^2
             errs = conservation(case, p)
@@ -304,11 +314,11 @@ def bandwidth() -> list[dict[str, Any]]:
     diffagg.write_cloud(case, **p)
     mean = (np.pi / 6 * p["diameters"] ** 3).sum() / 0.008**3
     for factor in (0.1, 1, 10, 100, 1e3, 1e4, 1e5, 1e6, 1e8):
-        aggregate_dict(case, bandwidth=factor * 0.008, bandwidthMode="absolute",
+        aggregate_dict(case, absolute=factor * 0.008,
                        outputs=["alpha"], implicitEulerCoeffs=None, solver=None)  # fmt: skip
         s = diffagg.run_aggregate(case)
         a = diffagg.read_field(case, "0", ALPHA)
-        err = conservation(case, p)["alpha"]
+        err = conservation(case, p)["volume"]
         dev = float(np.abs(a / mean - 1).max())
         ok = None if factor < 10 else (err <= 1e-12 and dev <= 1e-6)
         rows.append(_row(f"b = {factor:g} x domain", "b >= 10 L: the uniform mean to 1e-6, "
@@ -337,7 +347,7 @@ def cn() -> list[dict[str, Any]]:
             s = diffagg.run_aggregate(case)
             a = diffagg.read_field(case, "0", ALPHA)
             neg = s["fields"][ALPHA]["negative"]
-            err = conservation(case, p)["alpha"]
+            err = conservation(case, p)["volume"]
             l2 = float(np.linalg.norm(a - ref) / np.linalg.norm(ref))
             ok = err <= 1e-12 and (scheme != "implicitEuler" or a.min() >= 0)
             rows.append(_row(f"{scheme}, {n_steps} step(s)",

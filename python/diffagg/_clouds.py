@@ -31,6 +31,7 @@ __all__ = [
     "plug_cloud",
     "polydisperse_cloud",
     "random_cloud",
+    "random_particles",
     "wall_cloud",
 ]
 
@@ -360,6 +361,22 @@ def wall_cloud(
     z, y, x = np.meshgrid(axes[2], axes[1], axes[0], indexing="ij")
     pos = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
     return pos, np.full(len(pos), float(d))
+
+
+def random_particles(
+    n: int, lo: npt.ArrayLike, hi: npt.ArrayLike, d: float, seed: int = 0
+) -> dict[str, npt.NDArray[np.float64]]:
+    """Positions uniform in ``lo``-``hi`` (centres: spheres may cross the bounds), diameters
+    ``d``, velocities ~ N(0, 1) and forces ~ N(0, 1e-3) of a reproducible random cloud, as
+    :func:`diffagg.write_cloud` keywords (the hard cases' cloud)."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(lo, hi, size=(n, 3))
+    return {
+        "positions": x,
+        "diameters": np.full(n, d),
+        "velocities": rng.normal(size=(n, 3)),
+        "forces": rng.normal(size=(n, 3)) * 1e-3,
+    }
 
 
 VectorFunction = Callable[[npt.NDArray[np.float64]], npt.ArrayLike]

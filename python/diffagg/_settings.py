@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 from ._exceptions import ConfigError
 from ._foamio import Entry, format_entries
 
-__all__ = ["COEFFS", "DEFAULT_SOLVER", "AggregateSettings", "nearest_key"]
+__all__ = ["COEFFS", "COMMAND_LINE", "DEFAULT_SOLVER", "AggregateSettings", "nearest_key"]
 
 #: keys of each model's ``<model>Coeffs`` sub-dictionary, their defaults and meanings
 COEFFS: dict[str, dict[str, tuple[Entry, str]]] = {
@@ -94,6 +94,33 @@ MEANINGS: dict[str, str] = {
     "interpolation": "sample carrier fields at the particles: { fields (...); scheme cell; smooth true; } (diffusionAggregate); { fields (U); smooth true; velocity weighted; } (diffusionDPMFoam)",
     "coeffs": "per model: its <model>Coeffs sub-dictionary",
 }
+
+
+#: the keys ``diffagg init`` and ``diffagg run`` take on the command line (``--<key>``), with
+#: their argparse settings
+COMMAND_LINE: dict[str, dict[str, Any]] = {
+    "bandwidth": {"type": float, "help": "b (default 6)"},
+    "bandwidthMode": {
+        "choices": ["relative", "absolute"],
+        "help": "b in d_p (relative, default) or m",
+    },
+    "smoothing": {"help": "smoothing model (default auto)"},
+    "seeding": {"help": "seeding model (default firstMoment)"},
+}
+
+#: the plain configuration: PCM seeding and implicit Euler (4 steps) with a tight PCG/DIC,
+#: b = 3 d_p -- the one whose exact properties (adjointness, equality with laplacianFoam,
+#: conservation to round-off) the tests and the stress cases pin
+_PLAIN: dict[str, Entry] = {
+    "cloud": "particles",
+    "seeding": "centroid",
+    "bandwidth": 3,
+    "smoothing": "implicitEuler",
+    "implicitEulerCoeffs": {"nSteps": 4},
+    "solver": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-13, "relTol": 0},
+}
+
+_BANDWIDTH_MODES = ("relative", "absolute")
 
 
 def nearest_key(key: str, valid: Any) -> str:
@@ -196,6 +223,32 @@ class AggregateSettings:
                     f"{nearest_key(key, cls.key_names())}; valid keys: {' '.join(cls.key_names())}"
                 )
         return settings
+
+    @classmethod
+    def plain(cls, absolute: float | None = None, **entries: Entry) -> AggregateSettings:
+        """The plain configuration (PCM seeding, implicit Euler in 4 steps, PCG/DIC to 1e-13,
+        b = 3 d_p) with ``entries`` on top, the bandwidth ``absolute`` metres if given: what
+        the tests and the stress cases pin."""
+        settings = cls.from_entries({**_PLAIN, **entries})
+        return settings if absolute is None else settings.with_bandwidth(absolute, "absolute")
+
+    def with_bandwidth(
+        self, bandwidth: float, mode: str = "relative", diameter: str | None = None
+    ) -> AggregateSettings:
+        """A copy with the bandwidth ``bandwidth`` in particle diameters (``relative``; of the
+        ``diameter`` rule, mean or max) or in metres (``absolute``)."""
+        if mode not in _BANDWIDTH_MODES:
+            raise ConfigError(f"bandwidth mode {mode!r}: one of {' '.join(_BANDWIDTH_MODES)}")
+        out = self.replace(bandwidth=bandwidth, bandwidthMode=mode)
+        if diameter is not None:
+            out.diameter = diameter
+        return out
+
+    def bandwidth_text(self) -> str:
+        """``6 d_p relative`` or ``0.003 m absolute`` (unset: the defaults)."""
+        b = self.bandwidth if self.bandwidth is not None else self.DEFAULTS["bandwidth"]
+        mode = self.bandwidthMode or self.DEFAULTS["bandwidthMode"]
+        return f"{b:g} {'m' if mode == 'absolute' else 'd_p'} {mode}"
 
     def replace(self, **entries: Entry) -> AggregateSettings:
         """A copy with the given keys set (``<model>Coeffs=`` too; ``None`` removes a key),

@@ -33,7 +33,7 @@ from ._exceptions import ConfigError, DiffaggError
 from ._meshes import MESHES, box_mesh, mesh_cell_count, tet_mesh
 from ._runner import output_fields, read_field, run_aggregate
 from ._scenes import make_scene
-from ._settings import AggregateSettings
+from ._settings import COMMAND_LINE, AggregateSettings
 
 #: relative tolerance of the conservation and serial-versus-parallel checks of ``demo``
 DEMO_TOLERANCE = 1e-8
@@ -68,7 +68,7 @@ def _case_cloud(case: Path) -> str | None:
 def _settings(args: argparse.Namespace, case: Path) -> AggregateSettings:
     """The defaults, with the command line's choices and the case's cloud name."""
     entries: dict[str, object] = {}
-    for key in ("bandwidth", "bandwidthMode", "smoothing", "seeding", "cloud"):
+    for key in (*COMMAND_LINE, "cloud"):
         value = getattr(args, key, None)
         if value is not None:
             entries[key] = value
@@ -103,15 +103,12 @@ def _run(args: argparse.Namespace) -> int:
         latest_time(args.case, settings.cloud or "particles")  # a cloud to aggregate, or stop
         written = write_aggregate_dict(args.case, settings, comments=True)
         print(
-            f"no {path}: wrote the defaults there (bandwidth {settings.bandwidth:g} d_p "
-            f"{settings.bandwidthMode}, smoothing {settings.smoothing}, seeding "
+            f"no {path}: wrote the defaults there (bandwidth {settings.bandwidth_text()}, "
+            f"smoothing {settings.smoothing}, seeding "
             f"{settings.seeding}, cloud {settings.cloud}); edit it to change them",
             file=sys.stderr,
         )
-    elif any(
-        getattr(args, k, None) is not None
-        for k in ("bandwidth", "bandwidthMode", "smoothing", "seeding")
-    ):
+    elif any(getattr(args, k, None) is not None for k in COMMAND_LINE):
         raise ConfigError(
             f"{path} exists: --bandwidth/--smoothing/--seeding only choose the defaults of a new "
             "one (edit it, or diffagg init --force)"
@@ -696,15 +693,8 @@ def _box_options(
 
 def _dict_options(parser: argparse.ArgumentParser) -> None:
     """Choices of a new diffusionAggregateDict (run: only when the case has none)."""
-    parser.add_argument("--bandwidth", type=float, default=None, help="b (default 6)")
-    parser.add_argument(
-        "--bandwidthMode",
-        choices=["relative", "absolute"],
-        default=None,
-        help="b in d_p (relative, default) or m",
-    )
-    parser.add_argument("--smoothing", default=None, help="smoothing model (default auto)")
-    parser.add_argument("--seeding", default=None, help="seeding model (default firstMoment)")
+    for key, options in COMMAND_LINE.items():
+        parser.add_argument(f"--{key}", default=None, **options)
     if parser.prog.split()[-1] == "init":
         parser.add_argument("--cloud", default=None, help="cloud name (default: the case's)")
 

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import diffagg
+from diffagg import _awkward_meshes as _meshes
 
-from . import _meshes
 from ._hard import ALPHA, aggregate_dict, conservation, random_particles
 
 B_ABS = 0.004
@@ -37,7 +37,7 @@ def mesh(request, tmp_path_factory) -> dict:
         rng = np.random.default_rng(5)
         p = random_particles(4, -0.0015, 0.0015, 1e-3, seed=5)
         p["positions"] = np.asarray(domain.centre) + rng.uniform(-0.0015, 0.0015, (4, 3))
-        entries = {"bandwidth": B_ABS, "bandwidthMode": "absolute"}
+        entries = {"absolute": B_ABS}
     else:
         blocks, width = RODS[name]
         case = _meshes.rod(root, blocks, width)

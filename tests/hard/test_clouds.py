@@ -220,7 +220,7 @@ def test_bandwidth_far_above_the_domain_is_the_uniform_mean(tmp_path: Path, reco
     case = box.mesh(tmp_path / "huge")
     p = random_particles(50, 0.0, 0.008, 1e-3, seed=1)
     diffagg.write_cloud(case, **p)
-    aggregate_dict(case, bandwidth=factor * 0.008, bandwidthMode="absolute", outputs=["alpha"],
+    aggregate_dict(case, absolute=factor * 0.008, outputs=["alpha"],
                    implicitEulerCoeffs=None, solver=None)  # the defaults  # fmt: skip
     diffagg.run_aggregate(case)
     a = diffagg.read_field(case, "0", ALPHA)
@@ -237,7 +237,7 @@ def test_bandwidth_far_above_the_domain_is_the_uniform_mean(tmp_path: Path, reco
 _EMPTY_DICTS = {
     "default": {},
     "perCellBandwidth": {"perCellBandwidth": True},
-    "absolute b": {"bandwidth": 0.003, "bandwidthMode": "absolute"},
+    "absolute b": {"absolute": 0.003},
     "explicitEuler": {"smoothing": "explicitEuler", "explicitEulerCoeffs": {"nSteps": 0}},
     "crankNicolson": {"smoothing": "crankNicolson", "crankNicolsonCoeffs": {"nSteps": 2}},
     "diameter max": {"diameter": "max"},

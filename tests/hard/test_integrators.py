@@ -151,7 +151,7 @@ def test_explicit_euler_with_astronomical_step_count_refuses_cleanly(tmp_path: P
     case = Box((8, 8, 8), (0.008,) * 3).mesh(tmp_path / "box")
     p = random_particles(50, 0.0, 0.008, 1e-3, seed=1)
     diffagg.write_cloud(case, p["positions"], p["diameters"])
-    aggregate_dict(case, bandwidth=1000, bandwidthMode="absolute", smoothing="explicitEuler",
+    aggregate_dict(case, absolute=1000, smoothing="explicitEuler",
                    explicitEulerCoeffs={"nSteps": 0, "maxSteps": 1000},
                    outputs=["alpha"])  # fmt: skip
     with pytest.raises(diffagg.FoamError) as info:

@@ -362,7 +362,7 @@ def _graded_corrected(case: Path, solver: dict | None = None) -> Path:
 def _rod(case: Path, solver: dict | None = None) -> Path:
     """A rod of 40 cells 1 mm long and 30 um across (aspect ratio 33 to 100 and b = 3 d_p):
     chebyshev would need more than maxStages products, auto falls back to richardson."""
-    from . import _meshes
+    from diffagg import _awkward_meshes as _meshes
 
     case = _meshes.rod(case, [(0.04, 40)], 3e-5)
     diffagg.write_cloud(case, **random_particles(20, (0, 0, 0), (0.04, 3e-5, 3e-5), 1e-3, seed=8))

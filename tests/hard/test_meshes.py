@@ -20,12 +20,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 import diffagg
+from diffagg import _awkward_meshes as _meshes
+from diffagg.reference.box import fv_1d, gaussian_at
 
-from . import _meshes
 from ._hard import (
     ALPHA,
     aggregate_dict,
@@ -45,27 +44,6 @@ MESHES = {
 }
 
 
-def gaussian_at(points, xp, vp, sigma, domain: _meshes.Domain, images: int = 2) -> np.ndarray:
-    """sum_p V_p N(x_p, sigma^2) at points, mirrored at walls / repeated across periodic axes."""
-    density = np.ones((len(points), len(xp)))
-    for ax in range(3):
-        lo, hi, mode = domain.lo[ax], domain.hi[ax], domain.modes[ax]
-        c = xp[:, ax][:, None]
-        if mode == "wall":
-            shifts = 2 * (hi - lo) * np.arange(-images, images + 1)
-            centres = [c + shifts, 2 * lo - c + shifts]
-        elif mode == "periodic":
-            centres = [c + (hi - lo) * np.arange(-images, images + 1)]
-        else:
-            centres = [c]
-        g = sum(
-            np.exp(-((points[:, ax][:, None, None] - cc[None]) ** 2) / (2 * sigma**2)).sum(axis=2)
-            for cc in centres
-        )
-        density *= g / (np.sqrt(2 * np.pi) * sigma)
-    return density @ vp
-
-
 @pytest.fixture(scope="module", params=list(MESHES))
 def mesh(request, tmp_path_factory) -> dict:
     name = request.param
@@ -76,7 +54,7 @@ def mesh(request, tmp_path_factory) -> dict:
     p = random_particles(4, -0.0015, 0.0015, 1e-3, seed=5)
     p["positions"] = np.asarray(domain.centre) + rng.uniform(-0.0015, 0.0015, (4, 3))
     diffagg.write_cloud(case, **p)
-    aggregate_dict(case, bandwidth=B_ABS, bandwidthMode="absolute", smoothing="none",
+    aggregate_dict(case, absolute=B_ABS, smoothing="none",
                    outputs=["alpha"])  # fmt: skip
     diffagg.run_aggregate(case)
     pcm = diffagg.read_field(case, "0", ALPHA)
@@ -114,7 +92,7 @@ def test_default_laplacian_conservative_and_positive(mesh, record, n_steps) -> N
     momentum and force conservative to 1e-12 from both sides, eps_s >= 0, nothing clipped
     beyond round-off."""
     case, p = mesh["case"], mesh["p"]
-    entries = {"bandwidth": B_ABS, "bandwidthMode": "absolute", "implicitEulerCoeffs": None}
+    entries = {"absolute": B_ABS, "implicitEulerCoeffs": None}
     if n_steps is not None:
         entries["implicitEulerCoeffs"] = {"nSteps": n_steps}
     aggregate_dict(case, **entries)
@@ -141,7 +119,7 @@ def test_laplacian_scheme_positivity_and_accuracy(mesh, record, scheme) -> None:
     case, V = mesh["case"], mesh["V"]
     out = {}
     for n_steps in (8, 1):
-        aggregate_dict(case, bandwidth=B_ABS, bandwidthMode="absolute", outputs=["alpha"],
+        aggregate_dict(case, absolute=B_ABS, outputs=["alpha"],
                        laplacian=f'"Gauss linear {scheme}"', solver=tight_solver(1e-13),
                        implicitEulerCoeffs={"nSteps": n_steps})  # fmt: skip
         summary = diffagg.run_aggregate(case)
@@ -179,24 +157,6 @@ RODS = {
 }
 
 
-def _fv1d(x_edges: np.ndarray, phi: np.ndarray, D: float, n_steps: int) -> np.ndarray:
-    """N backward-Euler steps of the 1D finite-volume diffusion with zero-flux ends."""
-    dx = np.diff(x_edges)
-    xc = 0.5 * (x_edges[1:] + x_edges[:-1])
-    c = D / np.diff(xc)  # face coefficient per unit area
-    n = len(dx)
-    main = np.zeros(n)
-    main[:-1] += c
-    main[1:] += c
-    A = sp.diags([-main, c, c], [0, 1, -1], format="csc")
-    L = sp.diags(1 / dx) @ A
-    M = (sp.identity(n, format="csc") - L / n_steps).tocsc()
-    lu = spla.splu(M)
-    for _ in range(n_steps):
-        phi = lu.solve(phi)
-    return phi
-
-
 @pytest.mark.parametrize("name", list(RODS))
 def test_stretched_cells_match_the_1d_scheme(tmp_path: Path, record, name: str) -> None:
     """Aspect ratio 100 / 1000 and a 10x jump in cell size: conservative to 1e-12, eps_s >= 0,
@@ -226,7 +186,7 @@ def test_stretched_cells_match_the_1d_scheme(tmp_path: Path, record, name: str) 
     vp = np.pi / 6 * p["diameters"] ** 3
     bins = np.searchsorted(x_edges, p["positions"][:, 0]) - 1
     pcm1d = np.bincount(bins, vp, n_slabs) / (np.diff(x_edges) * width**2)
-    ref = _fv1d(x_edges, pcm1d, (B_REL * D_P) ** 2 / 4, 8)
+    ref = fv_1d(x_edges, pcm1d, (B_REL * D_P) ** 2 / 4, 8)
     dev = float(np.abs(mean - ref).max() / ref.max())
     errs = conservation(case, p)
     it = alpha_summary(summary)["iterations"]

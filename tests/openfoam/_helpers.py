@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 import diffagg
+from diffagg._clouds import random_particles  # noqa: F401 -- the tests import it from here
 
 ALPHA, U, F = "alpha.particles", "U.particles", "F.particles"
 
@@ -50,34 +51,15 @@ def box_case(
     return case
 
 
-def aggregate_dict(case: Path, **entries: Any) -> None:
-    """diffusionAggregateDict with tight solver settings unless overridden.
+def aggregate_dict(case: Path, absolute: float | None = None, **entries: Any) -> None:
+    """diffusionAggregateDict: the plain configuration (diffagg.AggregateSettings.plain: PCM
+    seeding, implicit Euler, a tight solver) with ``entries`` on top; ``absolute``: the
+    bandwidth in metres.
 
-    PCM seeding and plain implicit Euler: the configuration whose properties (exact
-    adjointness, equality with laplacianFoam) these tests pin; the defaults are tested apart.
+    The configuration whose properties (exact adjointness, equality with laplacianFoam) these
+    tests pin; the defaults are tested apart.
     """
-    base: dict[str, Any] = {
-        "cloud": "particles",
-        "seeding": "centroid",
-        "bandwidth": 3,
-        "smoothing": "implicitEuler",
-        "implicitEulerCoeffs": {"nSteps": 4},
-        "solver": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-13, "relTol": 0},
-    }
-    base.update(entries)
-    diffagg.write_aggregate_dict(case, **base)
-
-
-def random_particles(n: int, lo: Any, hi: Any, d: float, seed: int = 0) -> dict[str, np.ndarray]:
-    """Positions, diameters, velocities and forces of a reproducible random cloud."""
-    rng = np.random.default_rng(seed)
-    x = rng.uniform(lo, hi, size=(n, 3))
-    return {
-        "positions": x,
-        "diameters": np.full(n, d),
-        "velocities": rng.normal(size=(n, 3)),
-        "forces": rng.normal(size=(n, 3)) * 1e-3,
-    }
+    diffagg.write_aggregate_dict(case, diffagg.AggregateSettings.plain(absolute, **entries))
 
 
 def conservation(case: Path, p: dict[str, np.ndarray], time: str = "0") -> dict[str, float]:

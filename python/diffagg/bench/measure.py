@@ -218,7 +218,7 @@ class Bench:
             return None
         for name in (ALPHA, MOMENTUM, FORCE):
             (scene.case / "0" / name).unlink(missing_ok=True)
-        write_aggregate_dict(scene.case, **method.dictionary(b, all_fields, self.reuse_ok))
+        write_aggregate_dict(scene.case, method.settings(b, all_fields, self.reuse_ok))
         if nprocs > 1:
             self.decompose(scene, nprocs)
         best: tuple[Process, dict[str, Any]] | None = None
@@ -441,7 +441,7 @@ class Bench:
         """One process over ``n_times`` times holding the same cloud (the scene's, copied to
         times 1 .. n_times - 1), beside one process over time 0 alone, back to back: the cost
         per extra time is the difference of the two wall times over ``n_times - 1``."""
-        write_aggregate_dict(scene.case, **method.dictionary(b, True, self.reuse_ok))
+        write_aggregate_dict(scene.case, method.settings(b, True, self.reuse_ok))
         cloud = scene.case / "0" / "lagrangian"
         extra = [str(t) for t in range(1, n_times)]
         try:
@@ -486,7 +486,7 @@ class Bench:
 
     def runner_overhead(self, scene: Scene, method: Method, pairs: int) -> dict[str, float]:
         """Wall time of ``diffagg.run_aggregate`` against the utility started directly."""
-        write_aggregate_dict(scene.case, **method.dictionary(6, True, self.reuse_ok))
+        write_aggregate_dict(scene.case, method.settings(6, True, self.reuse_ok))
         direct, runner = [], []
         for _ in range(pairs):
             direct.append(_run_program(scene.case, UTILITY, ["-time", "0"], 1, "log.bench").wall)

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from typing import TYPE_CHECKING, Any
 
+from .._settings import AggregateSettings
 from ._config import D_P
 
 if TYPE_CHECKING:
@@ -42,34 +42,30 @@ class Method:
             return 0.0
         return float(self.n_steps)
 
-    def dictionary(self, bandwidth_rel: float, all_fields: bool, reuse_ok: bool) -> dict[str, Any]:
+    def settings(self, bandwidth_rel: float, all_fields: bool, reuse_ok: bool) -> AggregateSettings:
+        """The method's ``diffusionAggregateDict`` for ``b = bandwidth_rel d_p``."""
+        outputs = ["alpha", "U", "F"] if all_fields else ["alpha"]
         if self.smoothing == "default":
             # what a user gets: no seeding, smoothing, scheme or solver entries at all
-            return {
-                "cloud": "particles",
-                "outputs": ["alpha", "U", "F"] if all_fields else ["alpha"],
-                "bandwidth": bandwidth_rel,
-            }
-        entries: dict[str, Any] = {
-            "cloud": "particles",
-            "outputs": ["alpha", "U", "F"] if all_fields else ["alpha"],
-            "bandwidth": bandwidth_rel,
-            "bandwidthMode": "relative",
-            "diameter": "mean",
-            "seeding": self.seeding,
-            "smoothing": self.smoothing,
-            "laplacian": '"Gauss linear uncorrected"',
-            "solver": {**self.solver, "maxIter": 1000},
-        }
+            return AggregateSettings(cloud="particles", outputs=outputs, bandwidth=bandwidth_rel)
+        coeffs: dict[str, dict[str, Any]] = {}
         if self.seeding == "gaussianKernel":
-            entries["gaussianKernelCoeffs"] = {"bandwidth": bandwidth_rel * D_P}
+            coeffs["gaussianKernel"] = {"bandwidth": bandwidth_rel * D_P}
         if self.smoothing == "chebyshev":
-            entries["chebyshevCoeffs"] = {}
+            coeffs["chebyshev"] = {}
         elif self.smoothing != "none":
-            entries[f"{self.smoothing}Coeffs"] = {"nSteps": self.n_steps}
-        if self.reuse is not None and reuse_ok:
-            entries["reuseMatrix"] = self.reuse
-        return entries
+            coeffs[self.smoothing] = {"nSteps": self.n_steps}
+        settings = AggregateSettings(
+            cloud="particles",
+            outputs=outputs,
+            seeding=self.seeding,
+            smoothing=self.smoothing,
+            laplacian="Gauss linear uncorrected",
+            solver={**self.solver, "maxIter": 1000},
+            coeffs=coeffs,
+            reuseMatrix=self.reuse if reuse_ok else None,
+        )
+        return settings.with_bandwidth(bandwidth_rel, "relative", diameter="mean")
 
 
 def pcg(tol: float) -> dict[str, Any]:
@@ -196,7 +192,7 @@ def _routes(bench: Bench, quick: bool) -> list[Method]:
     for m in routes:
         if m.reuse and not bench.reuse_ok:
             m = dataclasses.replace(m, reuse=None, label=m.label.replace(", matrix reused", ""))
-        key = json.dumps(m.dictionary(6, True, bench.reuse_ok), sort_keys=True)
+        key = m.settings(6, True, bench.reuse_ok).text()
         if key not in seen:
             seen.add(key)
             out.append(m)

@@ -11,7 +11,7 @@
   aspect ratios 100, 1000 and a 10x jump in cell size between neighbours.
 
 Each returns the case and a ``Domain`` telling the exact-Gaussian reference how to mirror.
-These builders are also used, at larger sizes, by cases/stress.
+Used by tests/hard and, at larger sizes, by cases/stress.
 """
 
 from __future__ import annotations
@@ -23,7 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
-import diffagg
+from ._case import write_dictionary
+from ._exceptions import FoamError
+from ._foamio import read_boundary, read_field_list, write_boundary, write_field_list
+from ._meshes import box_mesh, check_mesh
+from ._runner import run_application
 
 
 @dataclass(frozen=True)
@@ -41,8 +45,8 @@ def check(case: Path, allow: tuple[str, ...] = ()) -> dict[str, float]:
     (e.g. "High aspect ratio" for a deliberately stretched mesh); returns max/average
     non-orthogonality, max aspect ratio and the cell count."""
     try:
-        diffagg.check_mesh(case)
-    except diffagg.FoamError as exc:
+        check_mesh(case)
+    except FoamError as exc:
         failed = [line for line in exc.fatal_text.splitlines() if line.startswith("***")]
         if not failed or not all(any(a in line for a in allow) for line in failed):
             raise
@@ -60,13 +64,13 @@ def check(case: Path, allow: tuple[str, ...] = ()) -> dict[str, float]:
 
 def _rewrite_points(case: Path, move) -> None:
     path = case / "constant" / "polyMesh" / "points"
-    pts = diffagg.read_field_list(path)
-    diffagg.write_field_list(path, move(pts), "vectorField", "points", location="constant/polyMesh")
+    pts = read_field_list(path)
+    write_field_list(path, move(pts), "vectorField", "points", location="constant/polyMesh")
 
 
 def hex_box(case: Path, n: int = 20, length: float = 0.02) -> tuple[Path, Domain]:
     """The orthogonal control: a uniform box with walls."""
-    diffagg.box_mesh(case, n=(n, n, n), lengths=(length,) * 3)
+    box_mesh(case, n=(n, n, n), lengths=(length,) * 3)
     h = length / 2
     return case, Domain((0, 0, 0), (length,) * 3, ("wall",) * 3, (h, h, h))
 
@@ -75,7 +79,7 @@ def raw_tets(case: Path, lengths=(0.02, 0.02, 0.02), h: float = 0.0015) -> tuple
     import gmsh
 
     case = Path(case)
-    diffagg.box_mesh(case, n=(1, 1, 1), lengths=tuple(lengths))  # system/ and a placeholder
+    box_mesh(case, n=(1, 1, 1), lengths=tuple(lengths))  # system/ and a placeholder
     shutil.rmtree(case / "constant" / "polyMesh")
     msh = case / "tets.msh"
     gmsh.initialize(readConfigFiles=False)
@@ -98,11 +102,11 @@ def raw_tets(case: Path, lengths=(0.02, 0.02, 0.02), h: float = 0.0015) -> tuple
         gmsh.write(str(msh))
     finally:
         gmsh.finalize()
-    diffagg.run_application(case, "gmshToFoam", [str(msh)])
-    patches = diffagg.read_boundary(case)
+    run_application(case, "gmshToFoam", [str(msh)])
+    patches = read_boundary(case)
     patches["walls"].pop("physicalType", None)
     patches["walls"]["type"] = "wall"
-    diffagg.write_boundary(case, patches)
+    write_boundary(case, patches)
     c = tuple(v / 2 for v in lengths)
     return case, Domain((0, 0, 0), tuple(lengths), ("wall",) * 3, c)
 
@@ -111,7 +115,7 @@ def sheared_polyhedra(
     case: Path, lengths=(0.036, 0.02, 0.02), h: float = 0.0015, shear: float = 1.3
 ) -> tuple[Path, Domain]:
     case, _ = raw_tets(case, lengths, h)
-    diffagg.run_application(case, "polyDualMesh", ["70", "-overwrite", "-concaveMultiCells"])
+    run_application(case, "polyDualMesh", ["70", "-overwrite", "-concaveMultiCells"])
 
     def move(p: np.ndarray) -> np.ndarray:
         p = p.copy()
@@ -135,7 +139,7 @@ def skewed_hex(
     case: Path, n: int = 20, length: float = 0.02, ky: float = 2.5, kz: float = 1.0,
     jitter: float = 0.1, seed: int = 0,
 ) -> tuple[Path, Domain]:  # fmt: skip
-    diffagg.box_mesh(case, n=(n, n, n), lengths=(length,) * 3, patches=("cyclic", "wall", "wall"))
+    box_mesh(case, n=(n, n, n), lengths=(length,) * 3, patches=("cyclic", "wall", "wall"))
     dx = length / n
     rng = np.random.default_rng(seed)
 
@@ -187,8 +191,8 @@ def rod(
             f"({a} {a + 1} {c + 1} {c})",
             f"({a + 3} {c + 3} {c + 2} {a + 2})",
         ]
-    diffagg.box_mesh(case, n=(1, 1, 1), lengths=(1.0, 1.0, 1.0))  # system/ files
-    diffagg.write_dictionary(
+    box_mesh(case, n=(1, 1, 1), lengths=(1.0, 1.0, 1.0))  # system/ files
+    write_dictionary(
         case / "system" / "blockMeshDict",
         {
             "convertToMeters": 1,
@@ -198,5 +202,5 @@ def rod(
             "boundary": "(\n    walls { type wall; faces (" + " ".join(faces) + "); }\n)",
         },
     )  # fmt: skip
-    diffagg.run_application(case, "blockMesh")
+    run_application(case, "blockMesh")
     return case
