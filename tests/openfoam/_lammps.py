@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+import diffagg
+
 from ._helpers import ROOT, run_logged, solver_env
 
 TUTORIAL = ROOT / "cases" / "lammps-settling"
@@ -88,28 +90,11 @@ def make_case(
     for key, value in (coupling or {}).items():
         _set(case / "constant" / "lammpsCouplingDict", key, str(value))
     if aggregate is not None:
-        body = "".join(
-            f"{k} {_foam(v)};\n" for k, v in aggregate.items() if not isinstance(v, dict)
-        )
-        body += "".join(
-            f"{k}\n{{\n" + "".join(f"    {a} {_foam(b)};\n" for a, b in v.items()) + "}\n"
-            for k, v in aggregate.items()
-            if isinstance(v, dict)
-        )
-        path = case / "constant" / "diffusionAggregateDict"
-        text = path.read_text()
-        path.write_text(text[: text.index("cloud")] + body)
+        settings = diffagg.AggregateSettings.from_entries(aggregate)
+        diffagg.write_aggregate_dict(case, settings, folder="constant")
     box = {"x0": 0, "y0": 0, "z0": 0, "x1": lengths[0], "y1": lengths[1], "z1": lengths[2]}
     (case / "in.settling").write_text(HEAD.format(**box) + script)
     return case
-
-
-def _foam(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (list, tuple)):
-        return "(" + " ".join(_foam(x) for x in v) + ")"
-    return str(v)
 
 
 def run(case: Path, nprocs: int = 1, mesh: bool = True) -> Path:
