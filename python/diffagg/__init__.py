@@ -8,6 +8,7 @@ DEM-data import (:mod:`diffagg.formats`), a runner for the ``diffusionAggregate`
 from ._case import (
     decomposition_settings,
     ensure_decompose_par_dict,
+    prepare_case,
     write_aggregate_dict,
     write_control_dict,
     write_decompose_par_dict,
@@ -123,6 +124,7 @@ __all__ = [
     "plug_cloud",
     "poly_dual_mesh",
     "polydisperse_cloud",
+    "prepare_case",
     "random_cloud",
     "read_boundary",
     "read_cloud",
