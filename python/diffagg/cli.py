@@ -22,16 +22,18 @@ import numpy as np
 
 from ._case import (
     AGGREGATE_DICT,
+    prepare_case,
     write_aggregate_dict,
     write_control_dict,
-    write_fv_schemes,
-    write_fv_solution,
 )
+from ._checks import check_conservation, format_results
 from ._cloud import Cloud, cloud_times, latest_time, read_cloud, write_cloud
+from ._clouds import CLOUDS, random_cloud
 from ._exceptions import ConfigError, DiffaggError
-from ._runner import cell_volumes, output_fields, read_field, run_aggregate
-from ._scenes import CLOUDS, MESHES, box_mesh, make_scene, mesh_cell_count, random_cloud, tet_mesh
-from ._settings import AggregateSettings
+from ._meshes import MESHES, box_mesh, mesh_cell_count, tet_mesh
+from ._runner import output_fields, read_field, run_aggregate
+from ._scenes import make_scene
+from ._settings import COMMAND_LINE, AggregateSettings
 
 #: relative tolerance of the conservation and serial-versus-parallel checks of ``demo``
 DEMO_TOLERANCE = 1e-8
@@ -66,7 +68,7 @@ def _case_cloud(case: Path) -> str | None:
 def _settings(args: argparse.Namespace, case: Path) -> AggregateSettings:
     """The defaults, with the command line's choices and the case's cloud name."""
     entries: dict[str, object] = {}
-    for key in ("bandwidth", "bandwidthMode", "smoothing", "seeding", "cloud"):
+    for key in (*COMMAND_LINE, "cloud"):
         value = getattr(args, key, None)
         if value is not None:
             entries[key] = value
@@ -91,7 +93,7 @@ def _init(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     _existing_case(args.case, args.np)
     if args.check_mesh:
-        from ._scenes import check_mesh
+        from ._meshes import check_mesh
 
         check_mesh(args.case)
     path = args.case / "system" / AGGREGATE_DICT
@@ -101,15 +103,12 @@ def _run(args: argparse.Namespace) -> int:
         latest_time(args.case, settings.cloud or "particles")  # a cloud to aggregate, or stop
         written = write_aggregate_dict(args.case, settings, comments=True)
         print(
-            f"no {path}: wrote the defaults there (bandwidth {settings.bandwidth:g} d_p "
-            f"{settings.bandwidthMode}, smoothing {settings.smoothing}, seeding "
+            f"no {path}: wrote the defaults there (bandwidth {settings.bandwidth_text()}, "
+            f"smoothing {settings.smoothing}, seeding "
             f"{settings.seeding}, cloud {settings.cloud}); edit it to change them",
             file=sys.stderr,
         )
-    elif any(
-        getattr(args, k, None) is not None
-        for k in ("bandwidth", "bandwidthMode", "smoothing", "seeding")
-    ):
+    elif any(getattr(args, k, None) is not None for k in COMMAND_LINE):
         raise ConfigError(
             f"{path} exists: --bandwidth/--smoothing/--seeding only choose the defaults of a new "
             "one (edit it, or diffagg init --force)"
@@ -130,9 +129,7 @@ def _build_demo(case: Path, cells: int, seed: int) -> Cloud:
     d = 1e-3
     length = cells * d
     box_mesh(case, (cells,) * 3, (length,) * 3, patches="wall")
-    write_control_dict(case, binary=True)
-    write_fv_schemes(case, laplacian="Gauss linear uncorrected")
-    write_fv_solution(case)
+    prepare_case(case, laplacian="Gauss linear uncorrected")
     n = round(0.30 * length**3 / (np.pi * d**3 / 6))
     positions, diameters = random_cloud(n, ((0, 0, 0), (length,) * 3), d, seed=seed)
     rng = np.random.default_rng(seed + 1)
@@ -140,32 +137,6 @@ def _build_demo(case: Path, cells: int, seed: int) -> Cloud:
     # every key at its default (bandwidth 6 d_p, smoothing auto), as diffagg run writes them
     write_aggregate_dict(case, AggregateSettings(outputs=["alpha", "U", "F"]).full(), comments=True)
     return read_cloud(case)
-
-
-def _balance(case: Path, cloud: Cloud) -> dict[str, float]:
-    """Cell integrals versus particle sums, relative to the particle sums."""
-    volumes = cell_volumes(case)
-    alpha = read_field(case, "0", "alpha.particles")
-    velocity = read_field(case, "0", "U.particles")
-    force = read_field(case, "0", "F.particles")
-    vp = cloud.volumes
-    solid = vp.sum()
-    momentum = (vp[:, None] * cloud.velocities).sum(axis=0)
-    f_total = cloud.forces.sum(axis=0)
-    return {
-        "sum Vp": solid,
-        "sum alpha V": float(alpha @ volumes),
-        "alpha error": abs(alpha @ volumes - solid) / solid,
-        "U error": float(
-            np.abs((alpha * volumes) @ velocity - momentum).max()
-            / np.abs(vp[:, None] * cloud.velocities).sum(axis=0).max()
-        ),
-        "F error": float(
-            np.abs(volumes @ force + f_total).max() / np.abs(cloud.forces).sum(axis=0).max()
-        ),
-        "alpha max": float(alpha.max()),
-        "alpha min": float(alpha.min()),
-    }
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -177,15 +148,12 @@ def _demo(args: argparse.Namespace) -> int:
     fields = {}
     for nprocs in (1, args.np):
         summary = run_aggregate(case, nprocs=nprocs, time="0")
-        numbers = _balance(case, cloud)
+        results = check_conservation(case, "0", "particles", DEMO_TOLERANCE, particles=cloud)
         fields[nprocs] = read_field(case, "0", "alpha.particles")
         print(f"\n--- {nprocs} rank(s): summary.json\n{json.dumps(summary, indent=2)}")
         print(f"--- {nprocs} rank(s): cell integrals vs particle sums (Python side)")
-        for key, value in numbers.items():
-            print(f"    {key:<12} {value:.17g}")
-        for key in ("alpha error", "U error", "F error"):
-            if not numbers[key] <= DEMO_TOLERANCE:
-                failures.append(f"{nprocs} rank(s): {key} {numbers[key]:.3g} > {DEMO_TOLERANCE}")
+        print(format_results(results, details=True))
+        failures += [f"{nprocs} rank(s): {r}" for r in results if not r.passed]
     diff = float(np.abs(fields[1] - fields[args.np]).max() / np.abs(fields[1]).max())
     print(f"\nserial vs {args.np} ranks: max |alpha difference| / max alpha = {diff:.3g}")
     if not diff <= DEMO_TOLERANCE:
@@ -511,9 +479,9 @@ def _parser() -> argparse.ArgumentParser:
         help="make a mesh (checkMesh) and a particle cloud in a new case",
         description="Make a case: a mesh that passes checkMesh, a cloud with velocities and "
         "forces, and system/diffusionAggregateDict.\n\nmeshes:\n"
-        + "\n".join(f"  {k:<8} {v}" for k, v in MESHES.items())
+        + "\n".join(f"  {k:<8} {v.description}" for k, v in MESHES.items())
         + "\nclouds:\n"
-        + "\n".join(f"  {k:<13} {v}" for k, v in CLOUDS.items()),
+        + "\n".join(f"  {k:<13} {v.description}" for k, v in CLOUDS.items()),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     scene.add_argument("case", type=Path, help="case folder to create")
@@ -747,15 +715,8 @@ def _box_options(
 
 def _dict_options(parser: argparse.ArgumentParser) -> None:
     """Choices of a new diffusionAggregateDict (run: only when the case has none)."""
-    parser.add_argument("--bandwidth", type=float, default=None, help="b (default 6)")
-    parser.add_argument(
-        "--bandwidthMode",
-        choices=["relative", "absolute"],
-        default=None,
-        help="b in d_p (relative, default) or m",
-    )
-    parser.add_argument("--smoothing", default=None, help="smoothing model (default auto)")
-    parser.add_argument("--seeding", default=None, help="seeding model (default firstMoment)")
+    for key, options in COMMAND_LINE.items():
+        parser.add_argument(f"--{key}", default=None, **options)
     if parser.prog.split()[-1] == "init":
         parser.add_argument("--cloud", default=None, help="cloud name (default: the case's)")
 

@@ -41,10 +41,11 @@ from ._config import (
     relative_l2,
 )
 from .methods import Method, Row
+from .scenes import box_cells, exact_reference
 
 if TYPE_CHECKING:
+    from .._scenes import Scene
     from ._config import Array
-    from .scenes import Scene
 
 
 @dataclasses.dataclass
@@ -137,23 +138,35 @@ class Bench:
         self.seeding_models: list[str] = []
         self.reuse_ok = False
         self.extra: dict[str, Any] = {}
+        #: exact references per (scene, b, components), and the time spent computing them
+        self.references: dict[tuple[str, float, int], Array] = {}
+        self.reference_time = 0.0
+        #: ranks each scene's case is decomposed into
+        self.decomposed: dict[str, int] = {}
 
     # -- capabilities -------------------------------------------------------------------
 
-    def probe(self, scene: Scene) -> None:
-        """Models the utility has (from its own list of valid types) and the reuseMatrix key."""
-        for key, attr in (("smoothing", "smoothing_models"), ("seeding", "seeding_models")):
-            write_aggregate_dict(scene.case, bandwidth=6, **{key: "diffaggBenchProbe"})
-            try:
-                _run_program(scene.case, UTILITY, [], 1, "log.probe")
-                names: list[str] = []
-            except FoamError as exc:
-                text = str(exc)
-                inside = text[text.find("(", text.find("Valid")) + 1 :]
-                names = inside[: inside.find(")")].split()
-            setattr(self, attr, names)
-        lib = Path(_env()["FOAM_USER_LIBBIN"]) / "libdiffusionAggregation.so"
-        self.reuse_ok = lib.is_file() and b"reuseMatrix" in lib.read_bytes()
+    def probe(self) -> None:
+        """Models the utility has and whether it reads reuseMatrix: its own list,
+        ``diffusionAggregate -listModels``."""
+        r = subprocess.run(
+            [UTILITY, "-listModels"],
+            cwd=self.work,
+            env=_env(),
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        listed = {
+            key.strip(): value.split()
+            for key, sep, value in (line.partition(":") for line in r.stdout.splitlines())
+            if sep
+        }
+        if r.returncode != 0 or not {"seeding", "smoothing", "keys"} <= set(listed):
+            raise FoamError(UTILITY, None, f"-listModels: {r.stdout}{r.stderr}", r.returncode)
+        self.smoothing_models = listed["smoothing"]
+        self.seeding_models = listed["seeding"]
+        self.reuse_ok = "reuseMatrix" in listed["keys"]
         self.log(
             f"utility: smoothing {self.smoothing_models}, seeding {self.seeding_models}, "
             f"reuseMatrix {'supported' if self.reuse_ok else 'not supported by this build'}"
@@ -172,11 +185,23 @@ class Bench:
     # -- the utility -----------------------------------------------------------------------
 
     def decompose(self, scene: Scene, nprocs: int) -> None:
-        if scene.decomposed == nprocs:
+        if self.decomposed.get(scene.name) == nprocs:
             return
         write_decompose_par_dict(scene.case, nprocs, "simple", divisions=(nprocs, 1, 1))
         run_application(scene.case, "decomposePar", ["-force", "-time", "0"])
-        scene.decomposed = nprocs
+        self.decomposed[scene.name] = nprocs
+
+    def reference(self, scene: Scene, bandwidth_rel: float, n_comp: int) -> Array:
+        """``(n_cells, n_comp)`` exact densities of a scene for ``b = bandwidth_rel d_p``,
+        computed once (:func:`exact_reference`)."""
+        for (name, b, c), ref in self.references.items():
+            if name == scene.name and b == bandwidth_rel and c >= n_comp:
+                return ref[:, :n_comp]
+        start = time.perf_counter()
+        ref = exact_reference(scene, bandwidth_rel, n_comp)
+        self.reference_time += time.perf_counter() - start
+        self.references[(scene.name, bandwidth_rel, ref.shape[1])] = ref
+        return ref
 
     def utility(
         self,
@@ -193,7 +218,7 @@ class Bench:
             return None
         for name in (ALPHA, MOMENTUM, FORCE):
             (scene.case / "0" / name).unlink(missing_ok=True)
-        write_aggregate_dict(scene.case, **method.dictionary(b, all_fields, self.reuse_ok))
+        write_aggregate_dict(scene.case, method.settings(b, all_fields, self.reuse_ok))
         if nprocs > 1:
             self.decompose(scene, nprocs)
         best: tuple[Process, dict[str, Any]] | None = None
@@ -289,9 +314,9 @@ class Bench:
         momentum: Array | None,
         force: Array | None,
     ) -> None:
-        n_comp = 7 if all_fields and scene.kind == "box" else 1
-        ref = scene.reference(b, n_comp)
-        vol = scene.volumes
+        n_comp = 7 if all_fields and scene.mesh == "box" else 1
+        ref = self.reference(scene, b, n_comp)
+        vol = scene.cell_volumes
         row.err_alpha = relative_l2(alpha, ref[:, 0], vol)
         w = scene.weights(7 if all_fields else 1)
         sums = w.sum(axis=0)
@@ -320,7 +345,7 @@ class Bench:
         sigma = b / _SQRT2
         smooth = [
             gaussian_filter(
-                fields[:, c].reshape((scene.n,) * 3, order="F"), sigma, mode="reflect"
+                fields[:, c].reshape((box_cells(scene),) * 3, order="F"), sigma, mode="reflect"
             ).ravel(order="F")
             for c in range(n_comp)
         ]
@@ -416,7 +441,7 @@ class Bench:
         """One process over ``n_times`` times holding the same cloud (the scene's, copied to
         times 1 .. n_times - 1), beside one process over time 0 alone, back to back: the cost
         per extra time is the difference of the two wall times over ``n_times - 1``."""
-        write_aggregate_dict(scene.case, **method.dictionary(b, True, self.reuse_ok))
+        write_aggregate_dict(scene.case, method.settings(b, True, self.reuse_ok))
         cloud = scene.case / "0" / "lagrangian"
         extra = [str(t) for t in range(1, n_times)]
         try:
@@ -461,7 +486,7 @@ class Bench:
 
     def runner_overhead(self, scene: Scene, method: Method, pairs: int) -> dict[str, float]:
         """Wall time of ``diffagg.run_aggregate`` against the utility started directly."""
-        write_aggregate_dict(scene.case, **method.dictionary(6, True, self.reuse_ok))
+        write_aggregate_dict(scene.case, method.settings(6, True, self.reuse_ok))
         direct, runner = [], []
         for _ in range(pairs):
             direct.append(_run_program(scene.case, UTILITY, ["-time", "0"], 1, "log.bench").wall)
@@ -478,15 +503,15 @@ class Bench:
 
 
 def _pcm_box(scene: Scene, n_comp: int) -> Array:
-    return _pcm_box_weights(scene, scene.positions, scene.weights(n_comp))
+    return _pcm_box_weights(scene, scene.cloud.positions, scene.weights(n_comp))
 
 
 def _pcm_box_weights(scene: Scene, positions: Array, weights: Array) -> Array:
     """PCM on a box: host cell by ``floor(x / dx)``, cells x fastest; ``(n_cells, C)``."""
-    n = scene.n
-    ijk = np.clip((positions / (scene.length / n)).astype(np.int64), 0, n - 1)
+    n = box_cells(scene)
+    ijk = np.clip((positions / (float(scene.lengths[0]) / n)).astype(np.int64), 0, n - 1)
     cell = ijk[:, 0] + n * (ijk[:, 1] + n * ijk[:, 2])
-    vol = scene.volumes
+    vol = scene.cell_volumes
     return np.column_stack(
         [
             np.bincount(cell, weights=weights[:, c], minlength=n**3) / vol
