@@ -184,6 +184,10 @@ def _gmsh_to_foam(case: Path, build: object, types: Mapping[str, str], check: bo
     # would otherwise be taken relative to the case itself)
     run_application(case, "gmshToFoam", [msh.name])
     _set_patch_types(case, types)
+    # gmshToFoam writes the cells in no order (a face addressing bandwidth close to the cell
+    # count), which makes every matrix product of the smoothing miss the cache: 2.4x slower
+    # on a 148k-tet bed; renumberMesh's default (Cuthill-McKee) puts them in order
+    run_application(case, "renumberMesh", ["-overwrite"])
     if check:
         check_mesh(case)
     return case
