@@ -310,18 +310,13 @@ def test_solid_fields_carry_the_atoms_volume_and_momentum(tmp_path: Path) -> Non
     """solidFields: alpha.lammps and alphaU.lammps integrate to the atoms' volume and volume-
     weighted momentum (atoms drifting at constant velocity, nothing acting on them, so the
     step's start and its write time agree), and the x cloud's rho is the script's density."""
-    script = """region top block 0.0015 0.0085 0.0015 0.0085 0.012 0.037 units box
-lattice sc 0.002 origin 0.5 0.5 0.5
-create_atoms 1 region top units box
-set type 1 diameter 0.001
-set type 1 density 2500
-velocity all create 1e-3 4928459 dist gaussian units box
-pair_style gran/hooke/history 200 NULL 50 NULL 0.5 0
-pair_coeff * *
-neighbor 0.0002 bin
-fix integrate all nve/sphere
-timestep 1e-5
-"""
+    # SPHERES without gravity and walls, on a finer lattice (about 200 atoms)
+    drop = ("fix gravity", "fix walls", "fix sides", "dump")
+    script = (
+        "\n".join(line for line in SPHERES.splitlines() if not line.startswith(drop))
+        .replace("0.028 0.037", "0.012 0.037")
+        .replace("sc 0.004", "sc 0.002")
+    )
     case = make_case(
         tmp_path / "solid",
         script,
