@@ -90,7 +90,6 @@ int main(int argc, char *argv[])
         " diffusion-based coarse graining (constant/lammpsCouplingDict,"
         " constant/diffusionAggregateDict)."
     );
-    argList::noFunctionObjects();
 
     #include "setRootCase.H"
     #include "createTime.H"
