@@ -20,7 +20,7 @@ import pytest
 
 import diffagg
 
-from ._helpers import run_logged
+from ._helpers import ROOT, run_logged
 from ._lammps import SOLVER, TUTORIAL, log_values, make_case, read_dump, run, run_failing
 
 pytestmark = pytest.mark.skipif(shutil.which("lmp") is None, reason="Debian's lammps not installed")
@@ -395,3 +395,20 @@ def test_bad_lammps_setup_is_refused(tmp_path: Path, edit: tuple[str, str], mess
     assert r.returncode != 0
     assert message in r.stdout + r.stderr, (r.stdout + r.stderr)[-2000:]
     assert _times(case) == ["0"]
+
+
+def test_comparison_contacts_are_dpmfoams_law(tmp_path: Path) -> None:
+    """The LAMMPS contacts of cases/solver-comparison (granular hertz, tsuji, mindlin from
+    DPMFoam's E, nu, alpha) give DPMFoam's Hertzian forces and restitution: lmp against the
+    law's formulas and its own integration, pair and wall, from another folder."""
+    script = ROOT / "cases" / "solver-comparison" / "contact.py"
+    done = subprocess.run(
+        ["python3", str(script)], cwd=tmp_path, capture_output=True, text=True, check=True
+    )
+    ratios = {
+        m[1].strip(): float(m[2])
+        for m in re.finditer(r"^(.+?) LAMMPS .* ratio ([-+0-9.eE]+)$", done.stdout, re.MULTILINE)
+    }
+    assert len(ratios) == 8, done.stdout
+    for what, ratio in ratios.items():
+        assert abs(ratio - 1) < 1e-5, (what, ratio)
