@@ -17,6 +17,13 @@ collision model takes in most steps, 1/12 of the Hertz contact time at its faste
 The front and back (symmetry planes, where DPMFoam's parcels rebound when their centre
 reaches the plane) reflect the atoms' centres (``fix wall/reflect``).
 
+Case 4's lattice puts every centre on one of two planes x = +-0.75 d_p, 1.5 d_p apart, so
+no two spheres of different planes touch and no force has an x component: LAMMPS keeps
+the atoms on their planes for good (two 2-D beds, which measured a static crystal),
+while DPMFoam's tracking breaks the symmetry by round-off (1.8e-8 m off the planes at
+t = 0.1 s, the whole thickness by 0.15 s). Both runs therefore start from the lattice
+jittered in x too, by +-0.1 d_p (``--jitterX``, seeded), written into both.
+
 Usage: makeRuns.py [--dx 3] [--end 1] [--write 0.01] [--dir runs] [--demSteps 4]
 """
 
@@ -45,6 +52,12 @@ def _args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--deltaT", type=float, default=1e-4, help="fluid time step [s]")
     ap.add_argument("--n", type=int, default=2000, help="number of particles")
     ap.add_argument("--demSteps", type=int, default=4, help="LAMMPS steps per fluid step")
+    ap.add_argument(
+        "--jitterX",
+        type=float,
+        default=0.1,
+        help="the lattice's x jitter, uniform in +-jitterX d_p (seeded; 0: Case 4's lattice)",
+    )
     ap.add_argument("--dir", type=Path, default=Path("runs"), help="where the two runs go")
     ap.add_argument(
         "--only",
@@ -64,6 +77,22 @@ def _positions(path: Path) -> np.ndarray:
     if not rows:
         raise SystemExit(f"{path}: no positions '(x y z)'")
     return np.array(rows, dtype=float)
+
+
+def jitter_x(run: Path, amplitude: float) -> None:
+    """Move the particles of the run's ``kinematicCloudPositions`` by a uniform random
+    +-``amplitude`` d_p in x (seed 2; the lattice's own jitter, in y and z, is seed 1)."""
+    path = run / "constant/kinematicCloudPositions"
+    p = _positions(path)
+    d = _material(run)["d"]
+    p[:, 0] += np.random.default_rng(2).uniform(-amplitude, amplitude, len(p)) * d
+    text = path.read_text()
+    head = text[: text.index(f"\n{len(p)}\n(") + 1]
+    path.write_text(
+        head + f"{len(p)}\n(\n" + "".join(f"({x:.9g} {y:.9g} {z:.9g})\n" for x, y, z in p) + ")\n"
+    )
+    with open(run / "system/README", "a") as f:
+        f.write(f"positions jittered in x by +-{amplitude:g} d_p (makeRuns.py --jitterX)\n")
 
 
 def box(run: Path) -> tuple[float, float, float]:
@@ -216,7 +245,7 @@ def make_lammps(dpm: Path, run: Path, dem_steps: int) -> None:
     (run / "in.lammps").write_text(lammps_script(m, size, dt_fluid / dem_steps))
     (run / "constant/lammpsCouplingDict").write_text(COUPLING.format(alphaMax=m["alphaMax"]))
     (run / "system/README").write_text(
-        f"made by makeRuns.py from {dpm.name} ({(dpm / 'system/README').read_text().strip()}), "
+        f"made by makeRuns.py from {dpm.name} ({(dpm / 'system/README').read_text().strip().replace(chr(10), '; ')}), "
         f"{dem_steps} LAMMPS steps per fluid step\n"
     )
 
@@ -251,6 +280,8 @@ def main(argv: list[str] | None = None) -> int:
     if made.returncode:
         return made.returncode
     try:
+        if a.jitterX:
+            jitter_x(dpm, a.jitterX)
         make_lammps(dpm, lmp, a.demSteps)
     except BaseException:
         shutil.rmtree(lmp, ignore_errors=True)  # no half-made run left behind
