@@ -158,8 +158,12 @@ comm_modify     vel yes
 # the bed fills the lower part of a tall box: split it across y, not z
 processors      1 * 1
 
+# continuing from a written time: diffusionLammpsFoam sets restarting = 1 and
+# restart = that time's lammps.restart (else 0 and none)
+if "${{restarting}}" then "read_restart ${{restart}}" "jump SELF model"
 read_data       atoms.data
 
+label           model
 # pairSpringSliderDashpot (E {m["E"]:g}, nu {m["nu"]:g}, alpha {m["alpha"]:g}, mu {m["mu"]:g})
 pair_style      granular
 pair_coeff      * * {pair}

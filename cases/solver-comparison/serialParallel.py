@@ -88,9 +88,7 @@ def vibrated(source: Path, folder: Path, end: float, amplitude: float, frequency
                 f"fix             bottom all wall/gran {model} zplane 0 NULL "
                 f"wiggle z {amplitude:g} {1 / frequency:g}"
             )
-            lines.append(
-                f"fix             top all wall/gran {model} zplane NULL {words[-1]}"
-            )
+            lines.append(f"fix             top all wall/gran {model} zplane NULL {words[-1]}")
         else:
             lines.append(line)
     lines.append(f"run             {round(end / _dt(source / 'in.lammps'))}")
@@ -126,6 +124,7 @@ def lammps_alone(a: argparse.Namespace, source: Path) -> list[str]:
         shutil.rmtree(folder, ignore_errors=True)
         vibrated(source, folder, a.end, a.amplitude, a.frequency)
         cmd = ["lmp", "-in", "in.lammps", "-log", "log.lammps", "-screen", "none"]
+        cmd += ["-var", "restarting", "0", "-var", "restart", "none"]  # a fresh start
         _run(cmd if n == 1 else ["mpirun", "-np", "2", *cmd], folder, "log.run")
         results.append(series(folder / "bed.lammps"))
     dt = _dt(source / "in.lammps")
