@@ -13,12 +13,14 @@ import math
 import re
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import diffagg
+from diffagg.bed import pressure_drop
 
 from ._helpers import ROOT, run_logged
 from ._lammps import SOLVER, TUTORIAL, log_values, make_case, read_dump, run, run_failing
@@ -412,3 +414,44 @@ def test_comparison_contacts_are_dpmfoams_law(tmp_path: Path) -> None:
     assert len(ratios) == 8, done.stdout
     for what, ratio in ratios.items():
         assert abs(ratio - 1) < 1e-5, (what, ratio)
+
+
+def test_fluidised_bed_statistics_on_two_ranks_are_serials(tmp_path: Path) -> None:
+    """Case 4's fluidised bed on diffusionLammpsFoam (cases/solver-comparison), 0.1 s on 1
+    rank and on 2 (decomposePar, mpirun -np 2 ... -parallel), contacts across the ranks: the
+    means of the bed pressure drop, bed height and kinetic energy over 0.05-0.1 s agree
+    within LAMMPS's own serial-vs-2-rank spread on this bed's script (measured over
+    0.2-0.5 s, docs/lammps.md: bed height 1.7 %, kinetic energy 8.3 %), taken as 2 % for
+    dp and the height and 8 % for the energy."""
+    script = ROOT / "cases" / "solver-comparison" / "serialParallel.py"
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(script),
+            "--coupledOnly",
+            "--end",
+            "0.1",
+            "--tStart",
+            "0.05",
+            "--dir",
+            "bed",
+        ],
+        cwd=tmp_path,
+        check=False,
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    relative = {
+        m[1]: float(m[2])
+        for m in re.finditer(
+            r"^\| (Δp|bed height|kinetic energy) \|.*\| ([-+0-9.]+) % \|", done.stdout, re.MULTILINE
+        )
+    }
+    assert sorted(relative) == sorted(["Δp", "bed height", "kinetic energy"]), done.stdout
+    limits = {"Δp": 2.0, "bed height": 2.0, "kinetic energy": 8.0}
+    for what, value in relative.items():
+        assert abs(value) <= limits[what], (what, value, done.stdout)
+    # both runs really ran: the bed fell and the fluid carried part of it
+    t, dp = pressure_drop(tmp_path / "bed" / "coupled-np2")
+    assert t[-1] == pytest.approx(0.1) and dp[len(dp) // 2 :].mean() > 100
