@@ -22,7 +22,11 @@ __all__ = ["COEFFS", "COMMAND_LINE", "DEFAULT_SOLVER", "AggregateSettings", "nea
 COEFFS: dict[str, dict[str, tuple[Entry, str]]] = {
     "auto": {
         "tolerance": (1e-3, "accuracy asked of the explicit integrators"),
-        "maxStages": (400, "most stages before falling back to implicitEuler"),
+        "measureAbove": (
+            48,
+            "chebyshev without measuring up to this many products; above, the cheaper of chebyshev and richardson, measured",
+        ),
+        "maxStages": (100000, "richardson without measuring above this many chebyshev products"),
     },
     "chebyshev": {
         "tolerance": (1e-3, "relative accuracy of the polynomial"),

@@ -366,7 +366,9 @@ def _rod(case: Path, solver: dict | None = None) -> Path:
 
     case = _meshes.rod(case, [(0.04, 40)], 3e-5)
     diffagg.write_cloud(case, **random_particles(20, (0, 0, 0), (0.04, 3e-5, 3e-5), 1e-3, seed=8))
-    diffagg.write_aggregate_dict(case, bandwidth=3, **({"solver": solver} if solver else {}))
+    # maxStages 400: richardson unmeasured (a measured choice could depend on the timings)
+    diffagg.write_aggregate_dict(case, bandwidth=3, autoCoeffs={"maxStages": 400},
+                                 **({"solver": solver} if solver else {}))  # fmt: skip
     diffagg.write_decompose_par_dict(case, 2, divisions=(2, 1, 1))
     return case
 

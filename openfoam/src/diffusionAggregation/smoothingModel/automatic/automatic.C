@@ -82,17 +82,19 @@ Foam::smoothingModels::automatic::automatic
 )
 :
     smoothingModel(typeName, dict, mesh),
-    maxStages_(coeffs_.getOrDefault<label>("maxStages", 400)),
+    maxStages_(coeffs_.getOrDefault<label>("maxStages", 100000)),
+    measureAbove_(coeffs_.getOrDefault<label>("measureAbove", 48)),
     chebyshev_(),
     richardson_(),
     chosen_(nullptr),
     reason_(),
-    aUsed_(0)
+    aUsed_(0),
+    costs_()
 {
     dictionaryKeys::check
     (
         coeffs_,
-        wordList({"tolerance", "maxStages"}),
+        wordList({"tolerance", "maxStages", "measureAbove"}),
         typeName + "Coeffs"
     );
 
@@ -101,6 +103,12 @@ Foam::smoothingModels::automatic::automatic
     {
         FatalIOErrorInFunction(coeffs_)
             << "tolerance must be in (0, 0.5), got " << tol
+            << exit(FatalIOError);
+    }
+    if (measureAbove_ < 0)
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "measureAbove must be >= 0, got " << measureAbove_
             << exit(FatalIOError);
     }
     if (maxStages_ < 1)
@@ -120,8 +128,8 @@ Foam::smoothingModels::automatic::automatic
                 << "smoothing auto sets chebyshev's and richardson's"
                 << " coefficients itself: " << key << " in "
                 << dict.name() << " is not read (autoCoeffs { tolerance"
-                << " maxStages } are auto's keys; select that model to use"
-                << " its coefficients)" << endl;
+                << " maxStages measureAbove } are auto's keys; select that"
+                << " model to use its coefficients)" << endl;
         }
     }
 
@@ -147,12 +155,13 @@ void Foam::smoothingModels::automatic::clearCache() const
     smoothingModel::clearCache();
     if (chebyshev_.valid()) chebyshev_->clearCache();
     richardson_->clearCache();
+    chosen_ = nullptr;
 }
 
 
 const Foam::smoothingModel& Foam::smoothingModels::automatic::choose
 (
-    volScalarField& psi,
+    UPtrList<volScalarField>& psis,
     const surfaceScalarField& gammaf,
     const scalar tau
 ) const
@@ -167,25 +176,100 @@ const Foam::smoothingModel& Foam::smoothingModels::automatic::choose
         return *chosen_;
     }
 
-    const scalar a = chebyshev_->spectralWidth(psi, gammaf, tau);
+    const scalar a = chebyshev_->spectralWidth(psis[0], gammaf, tau);
+    if (chosen_ && a == aUsed_)
+    {
+        // The same operator as the last call (a time series, the next
+        // step of a solver): the choice stands
+        return *chosen_;
+    }
     const label K = chebyshev_->stages(a);
     aUsed_ = a;
+    costs_.clear();
 
     OStringStream os;
+    os.precision(4);
     os  << "tau*lambdaMax/2 = " << a << " (b/dx = "
         << std::sqrt(2*a/max(mesh_.nSolutionD(), 1)) << " at the smallest"
         << " cells): chebyshev needs " << K << " matrix products";
-    if (K <= maxStages_)
+    const label nSolves = richardson_->nSteps();
+
+    if (K <= measureAbove_)
     {
         chosen_ = &chebyshev_();
-        reason_ = os.str() + ", within maxStages " + Foam::name(maxStages_);
+        reason_ =
+            os.str() + ", not above measureAbove "
+          + Foam::name(measureAbove_) + ": chebyshev, not measured";
+        return *chosen_;
     }
-    else
+    if (K > maxStages_)
     {
         chosen_ = &richardson_();
         reason_ =
             os.str() + ", above maxStages " + Foam::name(maxStages_)
-          + ": richardson (9 implicit solves, PCG adapts to the spectrum)";
+          + ": richardson (" + Foam::name(nSolves)
+          + " implicit solves, PCG adapts to the spectrum), not measured";
+        return *chosen_;
+    }
+
+    // Measured: one stage of chebyshev on these fields, and richardson's
+    // first (largest) implicit step of the first field with at most
+    // K/nSolves iterations.  A PCG iteration costs at least one matrix
+    // product, so a step that needs more than that makes nSolves solves a
+    // field dearer than K stages: chebyshev, without finishing the trial.
+    const label nf = psis.size();
+    const scalar stage = chebyshev_->stageSeconds(psis, gammaf);
+    const label cap = max(label(1), label(std::ceil(scalar(K)/nSolves)));
+    scalar assembly = 0;
+    scalar solve = 0;
+    const label nIter =
+        richardson_->trialStep(psis[0], gammaf, tau, cap, assembly, solve);
+
+    const scalar chebyshevCost = K*stage;
+    costs_.add("chebyshevStageSeconds", stage);
+    costs_.add("chebyshevSeconds", chebyshevCost);
+    costs_.add("trialIterations", nIter);
+    costs_.add("trialIterationLimit", cap);
+    costs_.add("trialAssemblySeconds", assembly);
+    costs_.add("trialSolveSeconds", solve);
+
+    os  << " (" << chebyshevCost << " s at " << stage << " s a stage of "
+        << nf << " field(s))";
+    if (nIter >= cap)
+    {
+        chosen_ = &chebyshev_();
+        reason_ =
+            os.str() + "; richardson's first implicit step did not converge"
+            " within " + Foam::name(cap) + " iterations (K/"
+          + Foam::name(nSolves) + "): its " + Foam::name(nSolves)
+          + " solves a field cost more: chebyshev, measured";
+        return *chosen_;
+    }
+
+    // The coarse step's operator is cached now; the fine one is assembled
+    // once more.  The coarse step takes the most iterations, so this
+    // overestimates richardson a little.
+    const scalar richardsonCost = assembly + nSolves*nf*solve;
+    costs_.add("richardsonSeconds", richardsonCost);
+    OStringStream cmp;
+    cmp.precision(4);
+    cmp << "; richardson " << richardsonCost << " s (" << nSolves
+        << " solves a field, its first step " << nIter << " iterations in "
+        << solve << " s)";
+    // richardson only when clearly cheaper: near the crossover the two
+    // differ by their errors (~1e-3), and a margin keeps timing noise from
+    // making a serial and a parallel run of one case pick differently
+    if (richardsonCost < 0.8*chebyshevCost)
+    {
+        chosen_ = &richardson_();
+        reason_ = os.str() + cmp.str() + ": richardson, measured";
+    }
+    else
+    {
+        chosen_ = &chebyshev_();
+        reason_ =
+            os.str() + cmp.str()
+          + ": chebyshev, measured (richardson only below 0.8 of it)";
     }
     return *chosen_;
 }
@@ -198,7 +282,9 @@ Foam::label Foam::smoothingModels::automatic::smooth
     const scalar tau
 ) const
 {
-    return choose(psi, gammaf, tau).smooth(psi, gammaf, tau);
+    UPtrList<volScalarField> psis(1);
+    psis.set(0, &psi);
+    return choose(psis, gammaf, tau).smooth(psi, gammaf, tau);
 }
 
 
@@ -213,7 +299,7 @@ Foam::labelList Foam::smoothingModels::automatic::smoothAll
     {
         return labelList();
     }
-    return choose(psis[0], gammaf, tau).smoothAll(psis, gammaf, tau);
+    return choose(psis, gammaf, tau).smoothAll(psis, gammaf, tau);
 }
 
 
@@ -228,6 +314,10 @@ void Foam::smoothingModels::automatic::describe(dictionary& dict) const
         dict.add("model", richardson::typeName);
         dict.add("solves", richardson_->nSteps());
         dict.add("tauLambdaMaxHalf", aUsed_);
+    }
+    if (!costs_.empty())
+    {
+        dict.add("measured", costs_);
     }
     dict.add("reason", reason_);
 }

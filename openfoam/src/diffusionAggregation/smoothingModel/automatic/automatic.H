@@ -12,25 +12,43 @@ Class
     Foam::smoothingModels::automatic
 
 Description
-    The default smoothing (\c smoothing auto): picks the integrator and its
-    stage count from the diffusivity and the mesh at every aggregation.
+    The default smoothing (\c smoothing auto): picks the integrator by its
+    cost for the diffusivity and the mesh.
 
     With a = tau lambdaMax/2 (lambdaMax the Gershgorin bound of the
     Laplacian per unit volume, set by the smallest cells: a = (nD/2)(b/dx)^2
     on a uniform grid of nD dimensions), the Chebyshev expansion of
     exp(tau A) needs K ~ sqrt(a ln(1/tol)) ~ b/dx matrix products
     (chebyshev: K = 12, 24, 48 for b = 3, 6, 12 dx in 3D at tol 1e-3).
-    It is picked when K <= maxStages; past that (strongly graded meshes,
-    whose few small cells set lambdaMax, or b far above dx) and with a
-    Laplacian that has an explicit correction, Richardson-extrapolated
-    implicit Euler (N = 6, 9 solves per component) with a PCG tolerance of
-    1e-14 unless \c solver is given: conservation is restored whatever the
-    tolerance, but DIC factorises each processor's block, so a solve
-    stopped early is decomposition-dependent (serial vs 2 ranks up to 4e-3
-    at 1e-6); at 1e-14 both are the converged solution, equal to 1e-10.
+    The alternative is Richardson-extrapolated implicit Euler (N = 6, 9
+    solves a field) with a PCG tolerance of 1e-14 unless \c solver is
+    given: its cost follows PCG's iterations, not the smallest cell.
+    Conservation is restored whatever the tolerance, but DIC factorises
+    each processor's block, so a solve stopped early is
+    decomposition-dependent (serial vs 2 ranks up to 4e-3 at 1e-6); at
+    1e-14 both are the converged solution, equal to 1e-10.
+
+    - K <= measureAbove: chebyshev (an implicit solve to 1e-14 takes more
+      iterations than K/9 on every mesh measured: 15-60).
+    - K > maxStages: richardson.
+    - Otherwise measured, once per diffusivity (kept over a time series):
+      one chebyshev stage of the fields being smoothed (seconds), and
+      richardson's first implicit step (tau/3, its hardest) of the first
+      field with at most ceil(K/9) iterations.  A PCG iteration costs at
+      least one matrix product, so a step that does not converge within
+      that makes richardson dearer: chebyshev.  Else richardson if
+      assembly + 9*fields*solve < 0.8 K*stage (a margin against timing
+      noise: near the crossover the two differ by their errors, ~1e-3,
+      and a serial and a parallel run could otherwise pick differently;
+      select the model to pin it).  The trial's operator is the one
+      richardson then uses.
 
     The run summary's smoothingChoice names the model picked, K or the
-    solves, a, the equivalent b/dx and the reason.
+    solves, a, the equivalent b/dx, the measured seconds (measured) and the
+    reason.  Both integrators reach about the same error at these
+    settings: chebyshev's expansion tail 1e-3 and richardson's
+    second-order error at N = 6 (docs/benchmarks.md lists both against the
+    exact Gaussian).
 
 Usage
     \verbatim
@@ -38,14 +56,16 @@ Usage
     autoCoeffs
     {
         tolerance       1e-3;   // chebyshev: tail of the expansion
-        maxStages       400;    // chebyshev up to this many products
+        measureAbove    48;     // measure both above this many products
+        maxStages       100000; // richardson above this many products
     }
     \endverbatim
 
     \table
-        Property  | Description                                 | Default
-        tolerance | chebyshev's expansion tail                  | 1e-3
-        maxStages | largest K for which chebyshev is picked     | 400
+        Property     | Description                                | Default
+        tolerance    | chebyshev's expansion tail                 | 1e-3
+        measureAbove | chebyshev unmeasured up to this many products | 48
+        maxStages    | richardson unmeasured above this many      | 100000
     \endtable
 
 SourceFiles
@@ -77,8 +97,11 @@ class automatic
 {
     // Private Data
 
-        //- Largest number of matrix products for which chebyshev is picked
+        //- Above this many matrix products richardson, unmeasured
         label maxStages_;
+
+        //- Up to this many matrix products chebyshev, unmeasured
+        label measureAbove_;
 
         //- The super-time-stepping integrator (null with a corrected
         //  Laplacian)
@@ -92,13 +115,17 @@ class automatic
         mutable string reason_;
         mutable scalar aUsed_;
 
+        //- What the measured choice measured (empty when not measured)
+        mutable dictionary costs_;
+
 
     // Private Member Functions
 
-        //- Pick the integrator for this diffusivity; records why
+        //- Pick the integrator for this diffusivity and these fields
+        //  (measured once per diffusivity); records why
         const smoothingModel& choose
         (
-            volScalarField& psi,
+            UPtrList<volScalarField>& psis,
             const surfaceScalarField& gammaf,
             const scalar tau
         ) const;

@@ -11,6 +11,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "chebyshev.H"
+#include <chrono>
 #include "addToRunTimeSelectionTable.H"
 #include "dictionaryKeys.H"
 
@@ -215,6 +216,136 @@ void Foam::smoothingModels::chebyshev::describe(dictionary& dict) const
 }
 
 
+void Foam::smoothingModels::chebyshev::buildStencil
+(
+    const fvScalarMatrix& L
+) const
+{
+    // The lattice stencil of this matrix, detected once per diffusivity
+    // (its coefficients are the matrix's; clearCache() forgets it)
+    if (useLattice_ && !stencil_.valid())
+    {
+        stencil_.reset(new latticeStencil(mesh_, L));
+    }
+}
+
+
+void Foam::smoothingModels::chebyshev::stage
+(
+    const fvScalarMatrix& L,
+    UPtrList<volScalarField>& psis,
+    PtrList<scalarField>& prev,
+    PtrList<scalarField>& lap,
+    PtrList<scalarField>& result,
+    const scalarField& r,
+    const label k,
+    const scalar wk
+) const
+{
+    const label nf = psis.size();
+    const label n = mesh_.nCells();
+    UPtrList<scalarField> lapRefs(nf);
+    List<scalar*> xp(nf);
+    List<scalar*> pp(nf);
+    List<scalar*> lp(nf);
+    List<scalar*> rp(nf);
+    forAll(psis, j)
+    {
+        lapRefs.set(j, &lap[j]);
+    }
+
+    addFluxForm(L, psis, lapRefs, 1, stencil_.get());
+
+    forAll(psis, j)
+    {
+        xp[j] = psis[j].primitiveFieldRef().data();
+        pp[j] = prev[j].data();
+        lp[j] = lap[j].data();
+        rp[j] = result[j].data();
+    }
+    const scalar c = k ? 2 : 1;
+    const scalar d = k ? 1 : 0;
+    for (label i = 0; i < n; ++i)
+    {
+        const scalar ri = r[i];
+        for (label j = 0; j < nf; ++j)
+        {
+            const scalar xi = xp[j][i];
+            const scalar next = c*(xi + ri*lp[j][i]) - d*pp[j][i];
+            pp[j][i] = xi;
+            xp[j][i] = next;
+            rp[j][i] += wk*next;
+            lp[j][i] = 0;
+        }
+    }
+    forAll(psis, j)
+    {
+        psis[j].correctBoundaryConditions();
+    }
+}
+
+
+Foam::scalar Foam::smoothingModels::chebyshev::stageSeconds
+(
+    UPtrList<volScalarField>& psis,
+    const surfaceScalarField& gammaf
+) const
+{
+    const label nf = psis.size();
+    if (!nf)
+    {
+        return 0;
+    }
+
+    // Copies of the fields (their patches, unregistered) and the stage's
+    // work arrays, made before the clock starts
+    PtrList<volScalarField> copies(nf);
+    UPtrList<volScalarField> copyRefs(nf);
+    PtrList<scalarField> prev(nf);
+    PtrList<scalarField> lap(nf);
+    PtrList<scalarField> result(nf);
+    forAll(psis, j)
+    {
+        copies.set
+        (
+            j,
+            new volScalarField
+            (
+                IOobject
+                (
+                    "chebyshevStageTrial" + Foam::name(j),
+                    mesh_.time().timeName(),
+                    mesh_,
+                    IOobject::NO_READ,
+                    IOobject::NO_WRITE,
+                    false
+                ),
+                psis[j]
+            )
+        );
+        copyRefs.set(j, &copies[j]);
+        prev.set(j, new scalarField(psis[j].primitiveField()));
+        lap.set(j, new scalarField(mesh_.nCells(), Zero));
+        result.set(j, new scalarField(mesh_.nCells(), Zero));
+    }
+    // The matrix of the fields themselves (the cache smooth() uses)
+    tmp<fvScalarMatrix> storage;
+    const fvScalarMatrix& L = laplacianMatrix(psis[0], gammaf, storage);
+    buildStencil(L);
+    const scalarField r(mesh_.nCells(), scalar(1e-30));
+
+    using clock = std::chrono::steady_clock;
+    const clock::time_point t0 = clock::now();
+    stage(L, copyRefs, prev, lap, result, r, 1, 0.5);
+    const clock::time_point t1 = clock::now();
+    return returnReduce
+    (
+        std::chrono::duration<scalar>(t1 - t0).count(),
+        maxOp<scalar>()
+    );
+}
+
+
 Foam::label Foam::smoothingModels::chebyshev::smooth
 (
     volScalarField& psi,
@@ -272,7 +403,6 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
     PtrList<scalarField> result(nf);
     PtrList<scalarField> prev(nf);
     PtrList<scalarField> lap(nf);
-    UPtrList<scalarField> lapRefs(nf);
     boolList nonNegative(nf);
     forAll(psis, j)
     {
@@ -283,51 +413,12 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
         result.set(j, new scalarField(w[0]*seed));
         prev.set(j, new scalarField(seed));
         lap.set(j, new scalarField(n, Zero));
-        lapRefs.set(j, &lap[j]);
     }
 
-    List<scalar*> xp(nf);
-    List<scalar*> pp(nf);
-    List<scalar*> lp(nf);
-    List<scalar*> rp(nf);
-    // The lattice stencil of this matrix, detected once per diffusivity
-    // (its coefficients are the matrix's; clearCache() forgets it)
-    if (useLattice_ && !stencil_.valid())
-    {
-        stencil_.reset(new latticeStencil(mesh_, L));
-    }
-
+    buildStencil(L);
     for (label k = 0; k < K; ++k)
     {
-        addFluxForm(L, psis, lapRefs, 1, stencil_.get());
-
-        forAll(psis, j)
-        {
-            xp[j] = psis[j].primitiveFieldRef().data();
-            pp[j] = prev[j].data();
-            lp[j] = lap[j].data();
-            rp[j] = result[j].data();
-        }
-        const scalar c = k ? 2 : 1;
-        const scalar d = k ? 1 : 0;
-        const scalar wk = w[k + 1];
-        for (label i = 0; i < n; ++i)
-        {
-            const scalar ri = r[i];
-            for (label j = 0; j < nf; ++j)
-            {
-                const scalar xi = xp[j][i];
-                const scalar next = c*(xi + ri*lp[j][i]) - d*pp[j][i];
-                pp[j][i] = xi;
-                xp[j][i] = next;
-                rp[j][i] += wk*next;
-                lp[j][i] = 0;
-            }
-        }
-        forAll(psis, j)
-        {
-            psis[j].correctBoundaryConditions();
-        }
+        stage(L, psis, prev, lap, result, r, k, w[k + 1]);
     }
 
     forAll(psis, j)

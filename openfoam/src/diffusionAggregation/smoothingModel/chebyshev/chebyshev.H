@@ -145,6 +145,24 @@ class chebyshev
         //  relative to the field's total
         scalar limitPositive(volScalarField& psi) const;
 
+        //- Detect the matrix's lattice stencil once (stencil auto)
+        void buildStencil(const fvScalarMatrix& L) const;
+
+        //- Stage k of the recurrence for every field: psis hold T(k) and
+        //  get T(k+1), prev T(k-1) and gets T(k), result adds wk T(k+1);
+        //  lap is zero on entry and on return
+        void stage
+        (
+            const fvScalarMatrix& L,
+            UPtrList<volScalarField>& psis,
+            PtrList<scalarField>& prev,
+            PtrList<scalarField>& lap,
+            PtrList<scalarField>& result,
+            const scalarField& r,
+            const label k,
+            const scalar wk
+        ) const;
+
         //- The Laplacian matrix (cached per diffusivity)
         const fvScalarMatrix& laplacianMatrix
         (
@@ -190,6 +208,15 @@ public:
         {
             return weights(a, tolerance_).size() - 1;
         }
+
+        //- Seconds one stage of smoothAll takes for these fields (one
+        //  matrix product and update of each, on copies; the slowest
+        //  rank's): what auto compares with an implicit solve
+        scalar stageSeconds
+        (
+            UPtrList<volScalarField>& psis,
+            const surfaceScalarField& gammaf
+        ) const;
 
         //- Matrix products of the last smooth()
         virtual label nSteps() const;

@@ -11,6 +11,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "richardson.H"
+#include <chrono>
 #include "fvmSup.H"
 #include "addToRunTimeSelectionTable.H"
 #include "dictionaryKeys.H"
@@ -67,6 +68,51 @@ Foam::label Foam::smoothingModels::richardson::euler
 Foam::label Foam::smoothingModels::richardson::nSteps() const
 {
     return nSteps_ + nSteps_/2;
+}
+
+
+Foam::label Foam::smoothingModels::richardson::trialStep
+(
+    volScalarField& psi,
+    const surfaceScalarField& gammaf,
+    const scalar tau,
+    const label maxIter,
+    scalar& assemblySeconds,
+    scalar& solveSeconds
+) const
+{
+    using clock = std::chrono::steady_clock;
+    const scalarField seed(psi.primitiveField());
+    const label n = nSteps_/2;
+
+    const clock::time_point t0 = clock::now();
+    {
+        // The operator thetaSteps takes (cached when the matrix is reused)
+        tmp<fvScalarMatrix> storage;
+        implicitOperator
+        (
+            gammaf,
+            psi,
+            dimensionedScalar("rDeltaT", dimless/dimTime, n/tau),
+            1.0,
+            storage
+        );
+    }
+    const clock::time_point t1 = clock::now();
+
+    dictionary controls(solverDict_);
+    controls.set("maxIter", maxIter);
+    const label nIter = thetaSteps(psi, gammaf, tau, n, 1.0, &controls, 1);
+    const clock::time_point t2 = clock::now();
+
+    psi.primitiveFieldRef() = seed;
+    psi.correctBoundaryConditions();
+
+    assemblySeconds =
+        returnReduce(std::chrono::duration<scalar>(t1 - t0).count(), maxOp<scalar>());
+    solveSeconds =
+        returnReduce(std::chrono::duration<scalar>(t2 - t1).count(), maxOp<scalar>());
+    return nIter;
 }
 
 

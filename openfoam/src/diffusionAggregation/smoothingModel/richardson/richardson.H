@@ -116,6 +116,22 @@ public:
         //- Linear solves per field: N + N/2
         virtual label nSteps() const;
 
+        //- The first step of the coarse sequence (tau/(N/2), the one of
+        //  the most iterations) on psi as smooth() takes it, with at most
+        //  maxIter linear-solver iterations; psi is left as it was and the
+        //  step's operator stays cached for smooth().  Returns the
+        //  iterations; the operator's assembly and the solve's seconds
+        //  (the slowest rank's) in the last two arguments
+        label trialStep
+        (
+            volScalarField& psi,
+            const surfaceScalarField& gammaf,
+            const scalar tau,
+            const label maxIter,
+            scalar& assemblySeconds,
+            scalar& solveSeconds
+        ) const;
+
         //- Diffuse psi over tau; returns the linear-solver iterations
         virtual label smooth
         (

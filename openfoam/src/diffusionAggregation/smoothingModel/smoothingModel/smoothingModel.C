@@ -173,7 +173,8 @@ Foam::label Foam::smoothingModel::solveConservative
     const surfaceScalarField& gammaf,
     const scalarField& rhs,
     const scalar rDeltaT,
-    const scalar theta
+    const scalar theta,
+    const dictionary* controls
 ) const
 {
     // What fvMatrix<scalar>::solveSegregated (v1912) does (its
@@ -212,7 +213,7 @@ Foam::label Foam::smoothingModel::solveConservative
         eqn.boundaryCoeffs(),
         eqn.internalCoeffs(),
         interfaces,
-        solverDict_
+        controls ? *controls : solverDict_
     )->solve(psi.primitiveFieldRef(), totalSource);
 
     if (log_ && SolverPerformance<scalar>::debug)
@@ -435,13 +436,16 @@ Foam::label Foam::smoothingModel::thetaSteps
     const surfaceScalarField& gammaf,
     const scalar tau,
     const label n,
-    const scalar theta
+    const scalar theta,
+    const dictionary* controls,
+    const label nTake
 ) const
 {
     const dimensionedScalar rDeltaT("rDeltaT", dimless/dimTime, n/tau);
 
     label nIter = 0;
-    for (label step = 0; step < n; ++step)
+    const label nRun = nTake < 0 ? n : min(n, nTake);
+    for (label step = 0; step < nRun; ++step)
     {
         scalarField rhs(rDeltaT.value()*psi.primitiveField());
         if (theta < 1)
@@ -458,7 +462,7 @@ Foam::label Foam::smoothingModel::thetaSteps
 
         nIter += solveConservative
         (
-            eqn, psi, gammaf, rhs, rDeltaT.value(), theta
+            eqn, psi, gammaf, rhs, rDeltaT.value(), theta, controls
         );
     }
 
@@ -533,7 +537,63 @@ Foam::scalar Foam::smoothingModel::gershgorinBound
     const volScalarField& psi
 ) const
 {
-    return 2*gMax(faceCoeffSum(L, psi)/mesh_.V().field());
+    // V^-1 L has the eigenvalues of its symmetric form V^-1/2 L V^-1/2, so
+    // both rows' bounds hold and the smaller is taken.  Row i of V^-1 L
+    // sums to 2 s_i/V_i (s_i its face coefficients' magnitudes); row i of
+    // the symmetric form to s_i/V_i + sum_j c_ij/sqrt(V_i V_j).  They are
+    // the same on a uniform mesh; a small cell among larger ones (a tet
+    // sliver, the fine end of a grading) has about half the first
+    const scalarField& V = mesh_.V().field();
+    const scalarField coeffSum(faceCoeffSum(L, psi));
+    const scalar plain = 2*gMax(coeffSum/V);
+
+    const scalarField rootV(sqrt(V));
+    scalarField row(coeffSum/V);
+    const labelUList& own = mesh_.owner();
+    const labelUList& nei = mesh_.neighbour();
+    const scalarField& upper = L.upper();
+    forAll(own, facei)
+    {
+        const scalar c = mag(upper[facei])/(rootV[own[facei]]*rootV[nei[facei]]);
+        row[own[facei]] += c;
+        row[nei[facei]] += c;
+    }
+
+    // The neighbours' volumes across coupled patches (processor, cyclic)
+    volScalarField rootVf
+    (
+        IOobject
+        (
+            "gershgorinRootV",
+            mesh_.time().timeName(),
+            mesh_,
+            IOobject::NO_READ,
+            IOobject::NO_WRITE,
+            false
+        ),
+        mesh_,
+        dimensionedScalar(dimless, Zero),
+        psi.boundaryField().types()
+    );
+    rootVf.primitiveFieldRef() = rootV;
+    rootVf.correctBoundaryConditions();
+    forAll(mesh_.boundary(), patchi)
+    {
+        if (psi.boundaryField()[patchi].coupled())
+        {
+            const labelUList& fc = mesh_.boundary()[patchi].faceCells();
+            const scalarField& ic = L.internalCoeffs()[patchi];
+            const scalarField rootVn
+            (
+                rootVf.boundaryField()[patchi].patchNeighbourField()
+            );
+            forAll(fc, i)
+            {
+                row[fc[i]] += mag(ic[i])/(rootV[fc[i]]*rootVn[i]);
+            }
+        }
+    }
+    return min(plain, gMax(row));
 }
 
 

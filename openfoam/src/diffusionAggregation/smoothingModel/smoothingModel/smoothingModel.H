@@ -141,7 +141,8 @@ protected:
             const surfaceScalarField& gammaf,
             const scalarField& rhs,
             const scalar rDeltaT,
-            const scalar theta
+            const scalar theta,
+            const dictionary* controls = nullptr
         ) const;
 
         //- Add scale*(M psi) in flux form, M a Laplacian-type matrix (its
@@ -189,14 +190,18 @@ protected:
         ) const;
 
         //- n theta-scheme steps of tau/n (theta = 1: implicit Euler,
-        //  0.5: Crank-Nicolson); returns the iterations
+        //  0.5: Crank-Nicolson); returns the iterations.  controls, if
+        //  given, replace the solver dictionary; nTake >= 0 stops after
+        //  that many of the n steps (auto's trial solve)
         label thetaSteps
         (
             volScalarField& psi,
             const surfaceScalarField& gammaf,
             const scalar tau,
             const label n,
-            const scalar theta
+            const scalar theta,
+            const dictionary* controls = nullptr,
+            const label nTake = -1
         ) const;
 
         //- Read nSteps from the coefficients (default dflt); fatal below
@@ -220,8 +225,10 @@ protected:
             const volScalarField& psi
         ) const;
 
-        //- Gershgorin bound of the spectral radius of V^-1 L:
-        //  2 max over cells (over all ranks) of faceCoeffSum/V
+        //- Gershgorin bound of the spectral radius of V^-1 L (over all
+        //  ranks): the smaller of its rows' bound, 2 max faceCoeffSum/V,
+        //  and its symmetric form V^-1/2 L V^-1/2's (about half the first
+        //  where a small cell sits among larger ones)
         scalar gershgorinBound
         (
             const fvScalarMatrix& L,
