@@ -286,10 +286,6 @@ def tet_mesh(
         gmsh.option.setNumber("Mesh.MeshSizeMin", cell_size)  # type: ignore[attr-defined]
         gmsh.option.setNumber("Mesh.MeshSizeMax", cell_size)  # type: ignore[attr-defined]
         model.mesh.generate(3)
-        # Netgen's optimiser removes the worst tets: the smallest, most non-orthogonal cells
-        # set lambda_max and so the smoothing's cost (30 mm box, 1 mm cells: non-orthogonality
-        # 66 -> 54 degrees, chebyshev 115 -> 95 products, smoothing 1.6 -> 0.9 s)
-        model.mesh.optimize("Netgen")
 
     return _gmsh_to_foam(Path(case), build, {"walls": "wall"}, check)
 
