@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import diffagg
+import diffagg.bed
 
 from ._helpers import ROOT, run_logged
 
@@ -99,3 +100,44 @@ def test_a_few_steps_of_the_bed_write_what_the_analysis_reads(tmp_path: Path) ->
     alpha = diffagg.read_field(run, time, "alpha.lammps")
     # the case writes 10 digits (writePrecision): the sum read back holds to about 1e-10
     assert abs(alpha @ diffagg.cell_volumes(run) - volume) <= 1e-9 * volume
+
+
+def test_a_checkpoint_goes_on_elsewhere_as_the_run_would_have(tmp_path: Path) -> None:
+    """Allrun from another directory (relative --dir): 0.004 s of the coarsest bed, written
+    every 0.002 s; ./checkpoint packs it (relative --dir and --out), the pack is unpacked in a
+    new folder and continued to 0.006 s with Allrun --continue. The pack leaves out the dumps
+    and the older fields but keeps their running means; the continued run's pressure samples
+    and averages run on from the checkpoint's, and diffagg profiles reads the continued run."""
+    work = tmp_path / "work"
+    work.mkdir()
+    rel = Path(shutil.os.path.relpath(CASE5, work))
+    run = "U0.6-dx3-diffusion"
+    common = ["--no-report", run]
+    subprocess.run(
+        [str(rel / "Allrun"), "--dir", "a", "--end", "0.004", "--write", "0.002",
+         "--averageStart", "0.001", *common],
+        cwd=work, check=True, capture_output=True,
+    )  # fmt: skip
+    subprocess.run(
+        [str(rel / "checkpoint"), "--dir", "a", "--out", "packs", run],
+        cwd=work, check=True, capture_output=True,
+    )  # fmt: skip
+    pack = work / "packs" / f"{run}.tar.xz"
+    (work / "b").mkdir()
+    subprocess.run(["tar", "-xJf", str(pack), "-C", "b"], cwd=work, check=True)
+    unpacked = work / "b" / run
+    assert not list(unpacked.glob("dump.*"))
+    assert sorted(p.name for p in (unpacked / "0.002").iterdir()) == sorted(
+        ["U.airMean", "alpha.airMean", "alpha.lammpsMean", "alphaU.lammpsMean", "pMean", "uniform"]
+    )
+    assert (unpacked / "0.004" / "lammps.restart").is_file()
+    subprocess.run(
+        [str(rel / "Allrun"), "--dir", "b", "--continue", "--end", "0.006", *common],
+        cwd=work, check=True, capture_output=True,
+    )  # fmt: skip
+    assert (unpacked / "0.006" / "pMean").is_file()
+    samples = unpacked / "postProcessing" / "pBottom"
+    assert sorted(p.name for p in samples.iterdir()) == ["0", "0.004"]  # one segment each
+    (res,) = diffagg.bed.profiles([unpacked], out=work / "profiles", figures=False)
+    assert (res["t0"], res["t_end"], res["simulated"]) == (0.001, pytest.approx(0.006), 0.006)
+    assert (work / "profiles" / "summary.csv").is_file()
