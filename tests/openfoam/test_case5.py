@@ -26,7 +26,8 @@ pytestmark = pytest.mark.skipif(shutil.which("lmp") is None, reason="Debian's la
 
 def _make(where: Path, run: str, *args: str) -> Path:
     where.mkdir(parents=True, exist_ok=True)
-    make = Path("..") / Path(shutil.os.path.relpath(CASE5, where.parent)) / "makeRun.py"
+    # relative to where it is called from (the checkout may share a parent with tmp_path)
+    make = Path(shutil.os.path.relpath(CASE5 / "makeRun.py", where.parent))
     subprocess.run(
         [sys.executable, str(make), run, *args], cwd=where.parent, check=True, capture_output=True
     )
