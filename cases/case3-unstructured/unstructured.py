@@ -95,8 +95,10 @@ def scene(name: str) -> tuple[Path, tuple[np.ndarray, np.ndarray], Any]:
         )
         box, bd, n = ((0, 0, 0), (24 * DP, 24 * DP, DP)), ("wall", "wall", "empty"), 150
     else:
-        diffagg.tet_mesh(case, lengths=(12 * DP,) * 3, cell_size=2.0 * DP)
-        if name == "polyhedra (polyDualMesh)":
+        poly = name == "polyhedra (polyDualMesh)"
+        # Netgen's optimiser for the tets, not for the tets a dual is made of (tetOptimise.py)
+        diffagg.tet_mesh(case, lengths=(12 * DP,) * 3, cell_size=2.0 * DP, optimize=not poly)
+        if poly:
             diffagg.run_application(case, "polyDualMesh", ["80", "-overwrite"])
         box, bd, n = ((0, 0, 0), (12 * DP,) * 3), "wall", 40
     x, d = diffagg.random_cloud(n, box, DP, seed=2)

@@ -252,6 +252,7 @@ def tet_mesh(
     cell_size: float = 0.1,
     check: bool = True,
     origin: Vec3 = (0.0, 0.0, 0.0),
+    optimize: bool = True,
 ) -> Path:
     """A 3D tetrahedral mesh of a box (gmsh), one ``walls`` patch (``wall``).
 
@@ -267,6 +268,14 @@ def tet_mesh(
         Run :func:`check_mesh` afterwards.
     origin
         Lowest corner (m).
+    optimize
+        Run Netgen's optimiser after gmsh's mesher. The worst tets -- the smallest, most
+        non-orthogonal cells -- set lambda_max and so the smoothing's cost: on a 30 mm box of
+        1 mm cells non-orthogonality 66 -> 54 degrees, chebyshev 115 -> 95 products, smoothing
+        1.6 -> 0.9 s; the error against the exact Gaussian is the same or lower (Case 3's
+        tets, six seeds: 1.83 -> 1.82 % at 2 d_p, 1.54 -> 1.24 % at 1.5 d_p;
+        cases/case3-unstructured/tetOptimise.py). Not for a polyDualMesh: the duals of
+        optimised tets are worse (:func:`poly_dual_mesh` turns it off).
 
     Returns
     -------
@@ -286,6 +295,8 @@ def tet_mesh(
         gmsh.option.setNumber("Mesh.MeshSizeMin", cell_size)  # type: ignore[attr-defined]
         gmsh.option.setNumber("Mesh.MeshSizeMax", cell_size)  # type: ignore[attr-defined]
         model.mesh.generate(3)
+        if optimize:
+            model.mesh.optimize("Netgen")
 
     return _gmsh_to_foam(Path(case), build, {"walls": "wall"}, check)
 
@@ -403,7 +414,9 @@ def poly_dual_mesh(
     if existing:
         mesh_cell_count(case)
     else:
-        tet_mesh(case, lengths, cell_size, check=False)
+        # without Netgen's optimiser: its tets' duals come out smaller and worse (Case 3's
+        # polyhedra: error 1.25 -> 1.62 %, 16 -> 22 chebyshev products; tetOptimise.py)
+        tet_mesh(case, lengths, cell_size, check=False, optimize=False)
     with _working_directory(case):
         run_application(case, "polyDualMesh", [repr(float(feature_angle)), "-overwrite"])
     for name in (

@@ -115,13 +115,13 @@ def test_chebyshev_serial_equals_two_ranks(tmp_path) -> None:
 
 
 def test_chebyshev_limiter_keeps_isolated_particles_non_negative(tmp_path) -> None:
-    """Three particles on tets, b = 3 d_p, a coarse tolerance 0.3 (12 products): without the
-    limiter the polynomial's ripples go negative (measured -5 % of the max; at the default
+    """Three particles on tets, b = 3 d_p, a coarse tolerance 0.3 (10 products): without the
+    limiter the polynomial's ripples go negative (measured -10 % of the max; at the default
     tolerance none were found on the hard meshes), with it eps_s >= 0, the total unchanged to
     1e-12 and the moved mass reported as it is."""
     case = tmp_path / "tet"
     diffagg.tet_mesh(case, lengths=(0.01, 0.01, 0.01), cell_size=0.0015)
-    p = random_particles(3, 0.003, 0.007, DP, seed=2)
+    p = random_particles(3, 0.003, 0.007, DP, seed=4)
     diffagg.write_cloud(case, p["positions"], p["diameters"])
     V = diffagg.cell_volumes(case)
     vp = np.pi / 6 * p["diameters"] ** 3
