@@ -26,6 +26,10 @@ COEFFS: dict[str, dict[str, tuple[Entry, str]]] = {
             48,
             "chebyshev without measuring up to this many products; above, the cheaper of chebyshev and richardson, measured",
         ),
+        "costRatio": (
+            0.5,
+            "measured: richardson when its cost is below this share of chebyshev's (it is less accurate at N = 6)",
+        ),
         "maxStages": (100000, "richardson without measuring above this many chebyshev products"),
     },
     "chebyshev": {

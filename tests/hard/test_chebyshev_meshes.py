@@ -73,7 +73,7 @@ def test_chebyshev_positivity_measured_and_limited(mesh, record) -> None:
 def test_auto_default_on_hard_meshes(mesh, record) -> None:
     """The default (auto): conservative to 1e-12, eps_s >= 0, and the summary names the model
     and the reason; above measureAbove (48 products) the model whose measured cost is lower
-    (richardson only below 0.8 of chebyshev's), with what was measured."""
+    (richardson only below costRatio, 0.5, of chebyshev's), with what was measured."""
     case, p = mesh["case"], mesh["p"]
     aggregate_dict(case, smoothing=None, seeding=None, solver=None,
                    implicitEulerCoeffs=None, **mesh["entries"])  # fmt: skip
@@ -90,8 +90,8 @@ def test_auto_default_on_hard_meshes(mesh, record) -> None:
     needed = int(choice["reason"].split("chebyshev needs ")[1].split()[0])
     if needed <= 48:  # measureAbove: chebyshev, unmeasured
         assert choice["model"] == "chebyshev" and "measured" not in choice, choice
-    else:  # measured: richardson only at < 0.8 of chebyshev's measured cost
+    else:  # measured: richardson only below costRatio of chebyshev's cost
         m = choice["measured"]
-        cheaper = m.get("richardsonSeconds", float("inf")) < 0.8 * m["chebyshevSeconds"]
+        cheaper = m.get("richardsonSeconds", float("inf")) < m["costRatio"] * m["chebyshevSeconds"]
         assert choice["model"] == ("richardson" if cheaper else "chebyshev"), choice
         assert (m["trialIterations"] >= m["trialIterationLimit"]) == ("richardsonSeconds" not in m)

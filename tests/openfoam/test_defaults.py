@@ -98,7 +98,7 @@ def _outputs(case) -> dict[str, np.ndarray]:
 
 def test_auto_measures_both_integrators_where_the_smallest_cells_set_lambda_max(tmp_path) -> None:
     """Above measureAbove products auto times a chebyshev stage and richardson's first implicit
-    step and takes the cheaper (richardson below 0.8 of chebyshev), naming what it measured;
+    step and takes the cheaper (richardson below costRatio, 0.5, of chebyshev), naming what it measured;
     the trial leaves no trace: the fields are those of the model picked, run by itself with
     auto's settings. measureAbove and maxStages move the choice to either model unmeasured."""
     case, p = _graded_box(tmp_path / "auto")
@@ -110,7 +110,7 @@ def test_auto_measures_both_integrators_where_the_smallest_cells_set_lambda_max(
     assert m["chebyshevSeconds"] == pytest.approx(needed * m["chebyshevStageSeconds"])
     assert 1 <= m["trialIterations"] <= m["trialIterationLimit"] == -(-needed // 9), m
     if "richardsonSeconds" in m:
-        cheaper = m["richardsonSeconds"] < 0.8 * m["chebyshevSeconds"]
+        cheaper = m["richardsonSeconds"] < m["costRatio"] * m["chebyshevSeconds"]
         assert choice["model"] == ("richardson" if cheaper else "chebyshev"), choice
     else:
         assert choice["model"] == "chebyshev" and m["trialIterations"] == m["trialIterationLimit"]

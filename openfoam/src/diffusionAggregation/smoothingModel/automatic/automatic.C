@@ -84,6 +84,7 @@ Foam::smoothingModels::automatic::automatic
     smoothingModel(typeName, dict, mesh),
     maxStages_(coeffs_.getOrDefault<label>("maxStages", 100000)),
     measureAbove_(coeffs_.getOrDefault<label>("measureAbove", 48)),
+    costRatio_(coeffs_.getOrDefault<scalar>("costRatio", 0.5)),
     chebyshev_(),
     richardson_(),
     chosen_(nullptr),
@@ -94,7 +95,7 @@ Foam::smoothingModels::automatic::automatic
     dictionaryKeys::check
     (
         coeffs_,
-        wordList({"tolerance", "maxStages", "measureAbove"}),
+        wordList({"tolerance", "maxStages", "measureAbove", "costRatio"}),
         typeName + "Coeffs"
     );
 
@@ -103,6 +104,12 @@ Foam::smoothingModels::automatic::automatic
     {
         FatalIOErrorInFunction(coeffs_)
             << "tolerance must be in (0, 0.5), got " << tol
+            << exit(FatalIOError);
+    }
+    if (!(costRatio_ > 0))
+    {
+        FatalIOErrorInFunction(coeffs_)
+            << "costRatio must be > 0, got " << costRatio_
             << exit(FatalIOError);
     }
     if (measureAbove_ < 0)
@@ -128,7 +135,8 @@ Foam::smoothingModels::automatic::automatic
                 << "smoothing auto sets chebyshev's and richardson's"
                 << " coefficients itself: " << key << " in "
                 << dict.name() << " is not read (autoCoeffs { tolerance"
-                << " maxStages measureAbove } are auto's keys; select that"
+                << " measureAbove costRatio maxStages } are auto's keys;"
+                << " select that"
                 << " model to use its coefficients)" << endl;
         }
     }
@@ -256,10 +264,12 @@ const Foam::smoothingModel& Foam::smoothingModels::automatic::choose
     cmp << "; richardson " << richardsonCost << " s (" << nSolves
         << " solves a field, its first step " << nIter << " iterations in "
         << solve << " s)";
-    // richardson only when clearly cheaper: near the crossover the two
-    // differ by their errors (~1e-3), and a margin keeps timing noise from
-    // making a serial and a parallel run of one case pick differently
-    if (richardsonCost < 0.8*chebyshevCost)
+    // richardson only below costRatio of chebyshev: at N = 6 its error is
+    // about 4 times chebyshev's at 1e-3, so at the same error it needs about
+    // twice the solves; the margin also keeps timing noise from making a
+    // serial and a parallel run of one case pick differently
+    costs_.add("costRatio", costRatio_);
+    if (richardsonCost < costRatio_*chebyshevCost)
     {
         chosen_ = &richardson_();
         reason_ = os.str() + cmp.str() + ": richardson, measured";
@@ -269,7 +279,8 @@ const Foam::smoothingModel& Foam::smoothingModels::automatic::choose
         chosen_ = &chebyshev_();
         reason_ =
             os.str() + cmp.str()
-          + ": chebyshev, measured (richardson only below 0.8 of it)";
+          + ": chebyshev, measured (richardson only below costRatio "
+          + Foam::name(costRatio_) + " of it)";
     }
     return *chosen_;
 }

@@ -37,18 +37,18 @@ Description
       field with at most ceil(K/9) iterations.  A PCG iteration costs at
       least one matrix product, so a step that does not converge within
       that makes richardson dearer: chebyshev.  Else richardson if
-      assembly + 9*fields*solve < 0.8 K*stage (a margin against timing
-      noise: near the crossover the two differ by their errors, ~1e-3,
-      and a serial and a parallel run could otherwise pick differently;
-      select the model to pin it).  The trial's operator is the one
-      richardson then uses.
+      assembly + 9*fields*solve < costRatio K*stage.  costRatio 0.5:
+      richardson N = 6 is less accurate (box64, b = 6 d_p, eps + u + F
+      against the exact Gaussian: 0.18 % against chebyshev's 0.04 %), its
+      time error falls as N^-2, so at the same error it needs about twice
+      the solves; the margin also keeps timing noise from making a serial
+      and a parallel run pick differently (near the crossover they would
+      differ by the integrators' errors; select the model to pin it).
+      The trial's operator is the one richardson then uses.
 
     The run summary's smoothingChoice names the model picked, K or the
     solves, a, the equivalent b/dx, the measured seconds (measured) and the
-    reason.  Both integrators reach about the same error at these
-    settings: chebyshev's expansion tail 1e-3 and richardson's
-    second-order error at N = 6 (docs/benchmarks.md lists both against the
-    exact Gaussian).
+    reason.
 
 Usage
     \verbatim
@@ -57,6 +57,7 @@ Usage
     {
         tolerance       1e-3;   // chebyshev: tail of the expansion
         measureAbove    48;     // measure both above this many products
+        costRatio       0.5;    // richardson below this share of chebyshev
         maxStages       100000; // richardson above this many products
     }
     \endverbatim
@@ -65,6 +66,7 @@ Usage
         Property     | Description                                | Default
         tolerance    | chebyshev's expansion tail                 | 1e-3
         measureAbove | chebyshev unmeasured up to this many products | 48
+        costRatio    | richardson below this share of chebyshev's cost | 0.5
         maxStages    | richardson unmeasured above this many      | 100000
     \endtable
 
@@ -102,6 +104,10 @@ class automatic
 
         //- Up to this many matrix products chebyshev, unmeasured
         label measureAbove_;
+
+        //- richardson when its measured cost is below this share of
+        //  chebyshev's
+        scalar costRatio_;
 
         //- The super-time-stepping integrator (null with a corrected
         //  Laplacian)
