@@ -240,6 +240,7 @@ const Foam::smoothingModel& Foam::smoothingModels::automatic::choose
     costs_.add("trialIterationLimit", cap);
     costs_.add("trialAssemblySeconds", assembly);
     costs_.add("trialSolveSeconds", solve);
+    costs_.add("costRatio", costRatio_);
 
     os  << " (" << chebyshevCost << " s at " << stage << " s a stage of "
         << nf << " field(s))";
@@ -268,7 +269,6 @@ const Foam::smoothingModel& Foam::smoothingModels::automatic::choose
     // about 4 times chebyshev's at 1e-3, so at the same error it needs about
     // twice the solves; the margin also keeps timing noise from making a
     // serial and a parallel run of one case pick differently
-    costs_.add("costRatio", costRatio_);
     if (richardsonCost < costRatio_*chebyshevCost)
     {
         chosen_ = &richardson_();
