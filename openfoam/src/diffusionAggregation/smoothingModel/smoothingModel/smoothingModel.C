@@ -68,7 +68,8 @@ Foam::smoothingModel::smoothingModel
     matrixRDeltaT_(),
     matrixTheta_(),
     matrixPsi_(nullptr),
-    linearMatrix_(false)
+    linearMatrix_(false),
+    lambdaMax_(-1)
 {
     if (dict.found("solver"))
     {
@@ -543,6 +544,10 @@ Foam::scalar Foam::smoothingModel::gershgorinBound
     // the symmetric form to s_i/V_i + sum_j c_ij/sqrt(V_i V_j).  They are
     // the same on a uniform mesh; a small cell among larger ones (a tet
     // sliver, the fine end of a grading) has about half the first
+    if (lambdaMax_ >= 0)
+    {
+        return lambdaMax_;
+    }
     const scalarField& V = mesh_.V().field();
     const scalarField coeffSum(faceCoeffSum(L, psi));
     const scalar plain = 2*gMax(coeffSum/V);
@@ -593,7 +598,8 @@ Foam::scalar Foam::smoothingModel::gershgorinBound
             }
         }
     }
-    return min(plain, gMax(row));
+    lambdaMax_ = min(plain, gMax(row));
+    return lambdaMax_;
 }
 
 

@@ -111,6 +111,10 @@ protected:
         //  orthogonal snGrad): its matrix does not depend on the field
         bool linearMatrix_;
 
+        //- gershgorinBound of the Laplacian (-1: not computed since the
+        //  last clearCache())
+        mutable scalar lambdaMax_;
+
 
     // Protected Member Functions
 
@@ -228,7 +232,8 @@ protected:
         //- Gershgorin bound of the spectral radius of V^-1 L (over all
         //  ranks): the smaller of its rows' bound, 2 max faceCoeffSum/V,
         //  and its symmetric form V^-1/2 L V^-1/2's (about half the first
-        //  where a small cell sits among larger ones)
+        //  where a small cell sits among larger ones).  L is the Laplacian
+        //  of the current diffusivity: the bound is kept until clearCache()
         scalar gershgorinBound
         (
             const fvScalarMatrix& L,
@@ -324,6 +329,7 @@ public:
             matrixRDeltaT_.clear();
             matrixTheta_.clear();
             matrixPsi_ = nullptr;
+            lambdaMax_ = -1;
         }
 
         //- Diffuse psi over the pseudo-time tau with face diffusivity
