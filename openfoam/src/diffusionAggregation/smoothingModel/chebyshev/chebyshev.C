@@ -263,19 +263,26 @@ void Foam::smoothingModels::chebyshev::stage
         lp[j] = lap[j].data();
         rp[j] = result[j].data();
     }
+    // One field at a time: four contiguous streams the compiler vectorises
+    // (cells outer, fields inner interleaved 4 nf streams; the same
+    // arithmetic, so the same bits)
     const scalar c = k ? 2 : 1;
     const scalar d = k ? 1 : 0;
-    for (label i = 0; i < n; ++i)
+    const scalar* __restrict__ rr = r.cdata();
+    for (label j = 0; j < nf; ++j)
     {
-        const scalar ri = r[i];
-        for (label j = 0; j < nf; ++j)
+        scalar* __restrict__ x = xp[j];
+        scalar* __restrict__ p = pp[j];
+        scalar* __restrict__ l = lp[j];
+        scalar* __restrict__ y = rp[j];
+        for (label i = 0; i < n; ++i)
         {
-            const scalar xi = xp[j][i];
-            const scalar next = c*(xi + ri*lp[j][i]) - d*pp[j][i];
-            pp[j][i] = xi;
-            xp[j][i] = next;
-            rp[j][i] += wk*next;
-            lp[j][i] = 0;
+            const scalar xi = x[i];
+            const scalar next = c*(xi + rr[i]*l[i]) - d*p[i];
+            p[i] = xi;
+            x[i] = next;
+            y[i] += wk*next;
+            l[i] = 0;
         }
     }
     forAll(psis, j)
