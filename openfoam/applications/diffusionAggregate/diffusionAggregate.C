@@ -55,6 +55,7 @@ Usage
 
 \*---------------------------------------------------------------------------*/
 
+#include "heapReuse.H"
 #include "fvCFD.H"
 #include "timeSelector.H"
 #include "particleCloud.H"
@@ -96,6 +97,8 @@ static void listModels()
 
 int main(int argc, char *argv[])
 {
+    heapReuse::keepFreedMemory();
+
     for (int i = 1; i < argc; ++i)
     {
         if (std::string(argv[i]) == "-listModels")

@@ -81,6 +81,7 @@ Usage
 
 \*---------------------------------------------------------------------------*/
 
+#include "heapReuse.H"
 #include "fvCFD.H"
 #include "singlePhaseTransportModel.H"
 #include "PhaseIncompressibleTurbulenceModel.H"
@@ -103,6 +104,8 @@ Usage
 
 int main(int argc, char *argv[])
 {
+    heapReuse::keepFreedMemory();
+
     argList::addNote
     (
         "Transient solver for the coupled transport of a"

@@ -69,6 +69,7 @@ Usage
 
 \*---------------------------------------------------------------------------*/
 
+#include "heapReuse.H"
 #include "fvCFD.H"
 #include "singlePhaseTransportModel.H"
 #include "PhaseIncompressibleTurbulenceModel.H"
@@ -89,6 +90,8 @@ Usage
 
 int main(int argc, char *argv[])
 {
+    heapReuse::keepFreedMemory();
+
     argList::addNote
     (
         "CFD-DEM with LAMMPS as the DEM engine: DPMFoam's continuous phase"
