@@ -174,11 +174,12 @@ def report(results: Path) -> str:
                 f"({p2['window']:.3g} s): {_compare(p1, p2, q)}"
             )
         lines.append("")
-    lines += [
-        "Figures: `cases/case5-mueller/results/profiles-pcm.png`,",
-        "`profiles-diffusion.png`, `spectra.png`.",
-        "",
+    figures = [
+        f"`{name}`"
+        for name in ("profiles-pcm.png", "profiles-diffusion.png", "spectra.png")
+        if (results / name).is_file()
     ]
+    lines += [f"Figures (`cases/case5-mueller/results/`): {', '.join(figures)}.", ""]
     return "\n".join(lines)
 
 
