@@ -11,7 +11,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "chebyshev.H"
-#include <chrono>
+#include "clockTime.H"
 #include "addToRunTimeSelectionTable.H"
 #include "dictionaryKeys.H"
 
@@ -341,15 +341,9 @@ Foam::scalar Foam::smoothingModels::chebyshev::stageSeconds
     buildStencil(L);
     const scalarField r(mesh_.nCells(), scalar(1e-30));
 
-    using clock = std::chrono::steady_clock;
-    const clock::time_point t0 = clock::now();
+    clockTime clock;
     stage(L, copyRefs, prev, lap, result, r, 1, 0.5);
-    const clock::time_point t1 = clock::now();
-    return returnReduce
-    (
-        std::chrono::duration<scalar>(t1 - t0).count(),
-        maxOp<scalar>()
-    );
+    return returnReduce(scalar(clock.elapsedTime()), maxOp<scalar>());
 }
 
 

@@ -11,7 +11,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "richardson.H"
-#include <chrono>
+#include "clockTime.H"
 #include "fvmSup.H"
 #include "addToRunTimeSelectionTable.H"
 #include "dictionaryKeys.H"
@@ -81,11 +81,10 @@ Foam::label Foam::smoothingModels::richardson::trialStep
     scalar& solveSeconds
 ) const
 {
-    using clock = std::chrono::steady_clock;
     const scalarField seed(psi.primitiveField());
     const label n = nSteps_/2;
 
-    const clock::time_point t0 = clock::now();
+    clockTime clock;
     {
         // The operator thetaSteps takes (cached when the matrix is reused)
         tmp<fvScalarMatrix> storage;
@@ -98,20 +97,18 @@ Foam::label Foam::smoothingModels::richardson::trialStep
             storage
         );
     }
-    const clock::time_point t1 = clock::now();
+    const scalar assembly = clock.timeIncrement();
 
     dictionary controls(solverDict_);
     controls.set("maxIter", maxIter);
     const label nIter = thetaSteps(psi, gammaf, tau, n, 1.0, &controls, 1);
-    const clock::time_point t2 = clock::now();
+    const scalar solve = clock.timeIncrement();
 
     psi.primitiveFieldRef() = seed;
     psi.correctBoundaryConditions();
 
-    assemblySeconds =
-        returnReduce(std::chrono::duration<scalar>(t1 - t0).count(), maxOp<scalar>());
-    solveSeconds =
-        returnReduce(std::chrono::duration<scalar>(t2 - t1).count(), maxOp<scalar>());
+    assemblySeconds = returnReduce(assembly, maxOp<scalar>());
+    solveSeconds = returnReduce(solve, maxOp<scalar>());
     return nIter;
 }
 
