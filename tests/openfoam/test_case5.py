@@ -107,8 +107,10 @@ def test_a_checkpoint_goes_on_elsewhere_as_the_run_would_have(tmp_path: Path) ->
     """Allrun from another directory (relative --dir): 0.004 s of the coarsest bed, written
     every 0.002 s; ./checkpoint packs it (relative --dir and --out), the pack is unpacked in a
     new folder and continued to 0.006 s with Allrun --continue. The pack leaves out the dumps
-    and the older fields but keeps their running means; the continued run's pressure samples
-    and averages run on from the checkpoint's, and diffagg profiles reads the continued run."""
+    and the older fields, means and particles but keeps their summary (bedTime.npz): the
+    profiles and the bed height of the unpacked run are those of the original, bit for bit;
+    the continued run's pressure samples and averages run on from the checkpoint's, and
+    diffagg profiles reads the continued run."""
     work = tmp_path / "work"
     work.mkdir()
     rel = Path(shutil.os.path.relpath(CASE5, work))
@@ -128,10 +130,13 @@ def test_a_checkpoint_goes_on_elsewhere_as_the_run_would_have(tmp_path: Path) ->
     subprocess.run(["tar", "-xJf", str(pack), "-C", "b"], cwd=work, check=True)
     unpacked = work / "b" / run
     assert not list(unpacked.glob("dump.*"))
-    assert sorted(p.name for p in (unpacked / "0.002").iterdir()) == sorted(
-        ["U.airMean", "alpha.airMean", "alpha.lammpsMean", "alphaU.lammpsMean", "pMean", "uniform"]
-    )
+    assert sorted(p.name for p in (unpacked / "0.002").iterdir()) == ["bedTime.npz", "uniform"]
     assert (unpacked / "0.004" / "lammps.restart").is_file()
+    for start in (None, 0.002):  # from 0.002 s: its means subtracted, read from its summary
+        original = diffagg.bed.profile(work / "a" / run, t_start=start)
+        kept = diffagg.bed.profile(unpacked, t_start=start)
+        for key in ("voidage", "velocity", "bed", "above"):
+            np.testing.assert_array_equal(kept[key], original[key], err_msg=f"{key} {start}")
     subprocess.run(
         [str(rel / "Allrun"), "--dir", "b", "--continue", "--end", "0.006", *common],
         cwd=work, check=True, capture_output=True,

@@ -21,6 +21,7 @@ from diffagg import bed
 from diffagg._cloud import read_cloud, write_cloud
 from diffagg._exceptions import ReadError
 from diffagg._foamio import write_field_list, write_vol_field
+from diffagg.bed import analysis, written
 from diffagg.bed.averaged import SUMMARY_COLUMNS
 from diffagg.cli import main as cli_main
 
@@ -388,3 +389,44 @@ def test_a_later_window_from_the_running_means(
     assert float(s["t_start_s"]) == pytest.approx(0.6)
     assert cli_main(["profiles", "runs/fine", "--tStart", "1.35", "--out", "none"]) != 0
     assert not (tmp_path / "none").exists()
+
+
+def test_the_kept_summary_of_dropped_times_gives_the_same_profiles(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A run whose earlier written times keep only their summary (diffagg.bed.written, as Case
+    5's ./checkpoint packs it): the means and particles of those times deleted, the profiles,
+    their batch standard errors and the bed height are those of the whole run, bit for bit;
+    a time with neither its means nor its summary is an error naming the missing file."""
+    run = make_run(tmp_path / "runs", "fine")
+    monkeypatch.chdir(tmp_path)
+    assert cli_main(["profiles", "runs/fine", "--out", "whole"]) == 0
+    assert written.main(["runs/fine"]) == 0
+    folders = sorted((d for d in run.glob("*/alpha.airMean")), key=lambda f: float(f.parent.name))
+    folders = [f.parent for f in folders]
+    for d in folders[:-1]:  # all written times with means but the latest
+        for f in d.glob("*Mean"):
+            f.unlink()
+        shutil.rmtree(d / "lagrangian")
+        assert (d / written.KEPT).is_file()
+    assert cli_main(["profiles", "runs/fine", "--out", "kept"]) == 0
+    for name in ("profiles.csv", "profiles-se.csv"):
+        assert (tmp_path / "kept" / name).read_text() == (tmp_path / "whole" / name).read_text()
+    whole, kept = _read(tmp_path / "whole/summary.csv")[0], _read(tmp_path / "kept/summary.csv")[0]
+    assert kept["bed_height_m"] == whole["bed_height_m"]
+    assert kept["bed_height_2se_m"] == whole["bed_height_2se_m"]
+    (folders[2] / written.KEPT).unlink()
+    with pytest.raises(ReadError, match=rf"{folders[2].name}.*alpha.airMean.*no bedTime.npz"):
+        bed.profile(run)
+
+
+def test_a_log_written_every_n_steps(tmp_path: Path) -> None:
+    """diffusionLammpsFoam's logEvery: each cost line sums the steps since the last one
+    ('over N steps'); the cost split and the time a step are those of all steps."""
+    run = make_run(tmp_path / "runs", "fine")
+    log = run / "log.diffusionLammpsFoam"
+    one = " step 0.1 s (LAMMPS steps 25)"
+    log.write_text(log.read_text().replace(one, " step 1 s over 10 steps (LAMMPS steps 25 a step)"))
+    stats = analysis.log_statistics(bed.read_bed(run))
+    assert stats["s_per_step"] == pytest.approx(0.1, rel=1e-12)
+    assert stats["split"]["DEM"] == pytest.approx(0.06, rel=1e-12)

@@ -6,7 +6,7 @@
      \\/     M anipulation  |
 -------------------------------------------------------------------------------
     Copyright (C) 2013-2016 OpenFOAM Foundation
-    Modified for diffagg: none (copied from DPMFoam v1912)
+    Modified for diffagg: printed on logged steps only (logStep)
 -------------------------------------------------------------------------------
 License
     This file is part of OpenFOAM.
@@ -28,7 +28,8 @@ Global
     CourantNo
 
 Description
-    Calculates and outputs the mean and maximum Courant Numbers.
+    Calculates and outputs the mean and maximum Courant Numbers (output on
+    the steps the solver logs: logStep).
 
 \*---------------------------------------------------------------------------*/
 
@@ -48,7 +49,10 @@ if (mesh.nInternalFaces())
         0.5*(gSum(sumPhi)/gSum(mesh.V().field()))*runTime.deltaTValue();
 }
 
-Info<< "Courant Number mean: " << meanCoNum
-    << " max: " << CoNum << endl;
+if (logStep)
+{
+    Info<< "Courant Number mean: " << meanCoNum
+        << " max: " << CoNum << endl;
+}
 
 // ************************************************************************* //

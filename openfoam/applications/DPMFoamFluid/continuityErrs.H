@@ -27,7 +27,9 @@ Global
     continuityErrs
 
 Description
-    Calculates and prints the continuity errors.
+    Calculates and prints the continuity errors (on the steps the solver
+    logs: logStep).
+    Modified for diffagg: printed on logged steps only
 
 \*---------------------------------------------------------------------------*/
 
@@ -41,10 +43,13 @@ Description
         contErr.weightedAverage(mesh.V()).value();
     cumulativeContErr += globalContErr;
 
-    Info<< "time step continuity errors : sum local = " << sumLocalContErr
-        << ", global = " << globalContErr
-        << ", cumulative = " << cumulativeContErr
-        << endl;
+    if (logStep)
+    {
+        Info<< "time step continuity errors : sum local = " << sumLocalContErr
+            << ", global = " << globalContErr
+            << ", cumulative = " << cumulativeContErr
+            << endl;
+    }
 }
 
 // ************************************************************************* //

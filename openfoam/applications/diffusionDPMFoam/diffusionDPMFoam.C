@@ -136,6 +136,8 @@ int main(int argc, char *argv[])
     {
         stepClock.timeIncrement();
 
+        const bool logStep = true;      // every step's lines
+
         #include "readTimeControls.H"
         #include "CourantNo.H"
         #include "setDeltaT.H"

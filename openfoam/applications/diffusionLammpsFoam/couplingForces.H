@@ -42,8 +42,11 @@ fvVectorMatrix cloudSU(Uc, dimForce);
     if (carrier.active())
     {
         carrier.restore();
-        Info<< "interpolation: fields " << flatOutput(carrier.fields())
-            << " iterations " << nInterpIter << endl;
+        if (logStep)
+        {
+            Info<< "interpolation: fields " << flatOutput(carrier.fields())
+                << " iterations " << nInterpIter << endl;
+        }
     }
     interpolationTime = costClock.timeIncrement();
 
@@ -114,11 +117,14 @@ fvVectorMatrix cloudSU(Uc, dimForce);
     lammps.setForce(atomF);
     locateTime += costClock.timeIncrement();
 
-    Info<< "aggregation Su: particleSum " << num(particleSum).c_str()
-        << " cellSum " << num(cellSum).c_str()
-        << " relError " << num(momentumError).c_str()
-        << " iterations " << nIter << nl
-        << "power balance: particles " << num(powerParticles).c_str()
-        << " fluid " << num(powerFluid).c_str()
-        << " relDifference " << num(powerError).c_str() << endl;
+    if (logStep)
+    {
+        Info<< "aggregation Su: particleSum " << num(particleSum).c_str()
+            << " cellSum " << num(cellSum).c_str()
+            << " relError " << num(momentumError).c_str()
+            << " iterations " << nIter << nl
+            << "power balance: particles " << num(powerParticles).c_str()
+            << " fluid " << num(powerFluid).c_str()
+            << " relDifference " << num(powerError).c_str() << endl;
+    }
 }

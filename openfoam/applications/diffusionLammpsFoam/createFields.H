@@ -16,7 +16,7 @@ IOdictionary lammpsCouplingDict
     const wordList valid
     ({
         "inputScript", "group", "drag", "pressureGradient", "alphaMax",
-        "cloud", "solidFields"
+        "cloud", "solidFields", "logEvery"
     });
     for (const word& key : lammpsCouplingDict.toc())
     {
@@ -59,6 +59,20 @@ if (alphaMax <= 0 || alphaMax >= 1)
         << exit(FatalIOError);
 }
 const scalar alphacMin(1.0 - alphaMax);
+
+// The per-step lines (time, Courant number, the solvers' residuals, the
+// balances, the cost split) every logEvery steps: a long run's log stays small
+const label logEvery(lammpsCouplingDict.getOrDefault<label>("logEvery", 1));
+if (logEvery < 1)
+{
+    FatalIOErrorInFunction(lammpsCouplingDict)
+        << "logEvery " << logEvery << " must be at least 1" << nl
+        << "    nothing written" << exit(FatalIOError);
+}
+// The solvers' residual lines as the user's switches have them, on logged
+// steps
+const int scalarSolverDebug = SolverPerformance<scalar>::debug;
+const int vectorSolverDebug = SolverPerformance<vector>::debug;
 
 const word xCloudName
 (
@@ -184,6 +198,14 @@ scalar demTime = 0, locateTime = 0, aggregationTime = 0,
 scalar totalDem = 0, totalLocate = 0, totalAggregation = 0,
     totalInterpolation = 0, totalFluid = 0, totalStep = 0;
 clockTime stepClock;
+// The cost split since the last logged step
+struct stepCost
+{
+    label steps = 0;
+    scalar dem = 0, locate = 0, aggregation = 0, interpolation = 0,
+        fluid = 0, step = 0;
+};
+stepCost logged;
 
 // Balances of the run
 scalar maxMomentumError = 0, maxPowerError = 0;
@@ -212,6 +234,7 @@ labelList atomId;
     );
     const volScalarField alphacWritten("alphacWritten", alphac);
 
+    const bool logStep = true;          // the start's lines
     #include "locateAtoms.H"
     #include "updateAlphac.H"
 

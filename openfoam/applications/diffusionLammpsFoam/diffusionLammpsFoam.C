@@ -49,17 +49,21 @@ Usage
                                     // the atoms' smoothed solid fraction and
                                     // momentum per volume, written (default
                                     // false)
+    logEvery         1;             // the per-step lines every N steps
+                                    // (default 1)
     \endverbatim
     Function objects of the controlDict run as in any solver (fieldAverage
     of alpha.air, p, alpha.<cloud>, alphaU.<cloud>; probes; ...).
 
-    Log, every step:
+    Log, every logEvery steps (with the time, the Courant number, the
+    solvers' residuals and the execution time), the values of that step but
+    the cost split, which sums the steps since the last logged one:
     \verbatim
     aggregation theta: atoms N particleSum .. cellSum .. relError .. ..
     aggregation Su: particleSum (..) cellSum (..) relError .. iterations ..
     power balance: particles .. fluid .. relDifference ..
     cost: DEM .. locate+exchange .. aggregation .. interpolation .. fluid
-        .. step .. s
+        .. step .. s over N steps (LAMMPS steps .. a step)
     \endverbatim
     At each write time the atoms as the x cloud <time>/lagrangian/<cloud>
     and a LAMMPS restart file <time>/lammps.restart (in the case, not in
@@ -113,13 +117,21 @@ int main(int argc, char *argv[])
     {
         stepClock.timeIncrement();
 
+        // This step's lines in the log (every logEvery steps)
+        const bool logStep = ((runTime.timeIndex() + 1) % logEvery == 0);
+        SolverPerformance<scalar>::debug = logStep ? scalarSolverDebug : 0;
+        SolverPerformance<vector>::debug = logStep ? vectorSolverDebug : 0;
+
         #include "readTimeControls.H"
         #include "CourantNo.H"
         #include "setDeltaT.H"
 
         ++runTime;
 
-        Info<< "Time = " << runTime.timeName() << nl << endl;
+        if (logStep)
+        {
+            Info<< "Time = " << runTime.timeName() << nl << endl;
+        }
 
         const label nDem = lammps.stepsPer(runTime.deltaTValue());
 
@@ -166,13 +178,28 @@ int main(int argc, char *argv[])
         totalInterpolation += interpolationTime;
         totalFluid += fluidTime;
         totalStep += stepTime;
-        Info<< "cost: DEM " << demTime << " locate+exchange " << locateTime
-            << " aggregation " << aggregationTime
-            << " interpolation " << interpolationTime
-            << " fluid " << fluidTime << " step " << stepTime << " s"
-            << " (LAMMPS steps " << nDem << ")" << endl;
+        ++logged.steps;
+        logged.dem += demTime;
+        logged.locate += locateTime;
+        logged.aggregation += aggregationTime;
+        logged.interpolation += interpolationTime;
+        logged.fluid += fluidTime;
+        logged.step += stepTime;
 
-        runTime.printExecutionTime(Info);
+        if (logStep)
+        {
+            // Summed over the steps since the last logged one
+            Info<< "cost: DEM " << logged.dem
+                << " locate+exchange " << logged.locate
+                << " aggregation " << logged.aggregation
+                << " interpolation " << logged.interpolation
+                << " fluid " << logged.fluid << " step " << logged.step
+                << " s over " << logged.steps << " steps"
+                << " (LAMMPS steps " << nDem << " a step)" << endl;
+            logged = stepCost();
+
+            runTime.printExecutionTime(Info);
+        }
     }
 
     {

@@ -64,13 +64,16 @@
 
     aggregationTime = costClock.timeIncrement();
 
-    Info<< "aggregation theta: atoms "
-        << returnReduce(exchange.size(), sumOp<label>())
-        << " particleSum " << num(atomVolume).c_str()
-        << " cellSum " << num(cellVolume).c_str()
-        << " relError "
-        << num(mag(cellVolume - atomVolume)/max(atomVolume, VSMALL)).c_str()
-        << " min " << gMin(theta) << " max " << gMax(theta)
-        << " clipped " << nClipped
-        << " iterations " << nIter << endl;
+    const label nAtoms = returnReduce(exchange.size(), sumOp<label>());
+    if (logStep)
+    {
+        Info<< "aggregation theta: atoms " << nAtoms
+            << " particleSum " << num(atomVolume).c_str()
+            << " cellSum " << num(cellVolume).c_str()
+            << " relError "
+            << num(mag(cellVolume - atomVolume)/max(atomVolume, VSMALL)).c_str()
+            << " min " << gMin(theta) << " max " << gMax(theta)
+            << " clipped " << nClipped
+            << " iterations " << nIter << endl;
+    }
 }

@@ -71,7 +71,8 @@ fieldAverage means, their batch standard errors, and a summary per run.
 Modules: :mod:`~diffagg.bed.case` (reading a run), :mod:`~diffagg.bed.signal` (the signal
 statistics, batch standard errors, the verdict: one implementation for both commands),
 :mod:`~diffagg.bed.analysis` (one run's statistics), :mod:`~diffagg.bed.report`
-(``results.md`` and figures), :mod:`~diffagg.bed.averaged`, :mod:`~diffagg.bed.cli`.
+(``results.md`` and figures), :mod:`~diffagg.bed.averaged`, :mod:`~diffagg.bed.written` (what a profile reads of a written
+time, kept when its fields are dropped), :mod:`~diffagg.bed.cli`.
 """
 
 from .analysis import _per_time, analyse, bottom_by_phase, buoyant_weight, drag_series

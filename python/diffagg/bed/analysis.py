@@ -90,7 +90,9 @@ def log_statistics(bed: Bed) -> dict[str, Any]:
     """From the solver log: the particles' count, the largest smoothed solid fraction, the
     cells clipped, the Courant number, the aggregation's and the interpolation's share of the
     step (diffusionLammpsFoam's ``cost:`` lines also the DEM's, locate+exchange's and the
-    fluid's: ``split``), the power imbalance, the CPU and wall time."""
+    fluid's: ``split``), the power imbalance, the CPU and wall time. A log written every
+    ``logEvery`` steps holds the values of those steps (the largest solid fraction and Courant
+    number among them) and, on each ``cost:`` line, the sum over the steps since the last."""
     path = bed.log
     log = read_text(path)
     parcels = re.findall(r"aggregation theta: (?:parcels|atoms) (\d+)", log)
@@ -102,13 +104,17 @@ def log_statistics(bed: Bed) -> dict[str, Any]:
             re.findall(rf"aggregation time: ({NUM}) s of step ({NUM}) s", log), dtype=float
         )
         interp = np.array(re.findall(rf"interpolation time: ({NUM}) s of step", log), dtype=float)
+        steps = np.ones(len(cost))
         split: dict[str, float] = {}
     else:
         parts = r"\s+".join(rf"{re.escape(p)} ({NUM})" for p in COST_PARTS)
-        lines = np.array(
-            re.findall(rf"^cost: {parts} step ({NUM}) s", log, re.MULTILINE), dtype=float
+        found = re.findall(
+            rf"^cost: {parts} step ({NUM}) s(?: over (\d+) steps)?", log, re.MULTILINE
         )
+        # each line sums the steps since the last logged one (logEvery; 1 if unsaid)
+        lines = np.array([row[:-1] for row in found], dtype=float)
         lines = lines.reshape(-1, len(COST_PARTS) + 1)
+        steps = np.array([int(row[-1] or 1) for row in found], dtype=float)
         cost, interp = lines[:, [2, 5]], lines[:, 3]
         total = lines[:, -1].sum() if len(lines) else float("nan")
         split = {p: float(lines[:, i].sum() / total) for i, p in enumerate(COST_PARTS)}
@@ -126,7 +132,7 @@ def log_statistics(bed: Bed) -> dict[str, Any]:
         "interp": float(interp.sum() / cost[:, 1].sum()),
         "split": split,
         "power": float(np.median(power)) if len(power) else float("nan"),
-        "s_per_step": float(cost[:, 1].mean()),
+        "s_per_step": float(cost[:, 1].sum() / steps.sum()),
         "cpu": cpu,
         "wall": wall,
         "co_max": float(co.max()) if len(co) else float("nan"),

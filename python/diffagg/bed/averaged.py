@@ -17,6 +17,9 @@ From the means the function object ``fieldAverage1`` writes at the run's write t
   across the width (a point beyond the outermost centres takes the outermost centre's
   value); the velocity is the ratio of the interpolated momentum and solid fraction (nan
   where no particle ever was);
+- a written time whose means were dropped (Case 5's ``./checkpoint``) is read from the summary
+  :mod:`~diffagg.bed.written` kept of it, ``<time>/bedTime.npz`` (the same columns, and its
+  bed height);
 - their standard errors from batch means: the mean M_k written at t_k gives the mean over
   [t_(k-1), t_k] as (T_k M_k - T_(k-1) M_(k-1)) / (T_k - T_(k-1)), T_k the time averaged
   by t_k (fieldAverage's ``totalTime`` in ``<t_k>/uniform/functionObjects/
@@ -51,7 +54,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .._exceptions import ConfigError, PathLike, ReadError
-from .._foamio import _atomic_write, read_vol_field
+from .._foamio import _atomic_write
 from .analysis import (
     _per_time,
     buoyant_weight,
@@ -72,6 +75,7 @@ from .case import (
     x_cloud_name,
 )
 from .signal import N_BATCHES, batch_error, batch_se, signal_statistics
+from .written import kept_rows, mean_files, time_columns
 
 __all__ = ["PROFILE_COLUMNS", "SUMMARY_COLUMNS", "batch_means", "profile", "profiles"]
 
@@ -107,7 +111,14 @@ def interpolate(
     centres at ``heights`` (above the bottom) and ``x`` (across the width, from the box's
     side at its lowest coordinate): ``[len(heights), len(x)]``. Beyond the outermost
     centres, the outermost centre's value."""
-    columns = bed.depth_average(values)  # [height, width], from the bottom up
+    return interpolate_columns(bed, bed.depth_average(values), heights, x)
+
+
+def interpolate_columns(
+    bed: Bed, columns: npt.NDArray[np.float64], heights: Sequence[float], x: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
+    """:func:`interpolate` of a field already averaged over the depth (``[height, width]``,
+    from the bottom up)."""
     hc = bed.sign * (bed.box.centres(bed.up) - bed.bottom)
     hc = hc if bed.sign > 0 else hc[::-1]
     xc = bed.box.centres(bed.width_axis) - bed.box.lo[bed.width_axis]
@@ -151,14 +162,6 @@ def averaged_time(folder: Path, field: str) -> float:
         raise ReadError(path, f"{FIELD_AVERAGE}.{field}.totalTime: not a number") from None
 
 
-def _mean_files(bed: Bed, solid: str) -> dict[str, str]:
-    return {
-        "voidage": f"alpha.{bed.phase}Mean",
-        "solid": f"alpha.{solid}Mean",
-        "momentum": f"alphaU.{solid}Mean",
-    }
-
-
 def profile(
     run: PathLike,
     voidage_heights: Sequence[float] = (0.0164, 0.0312),
@@ -186,7 +189,7 @@ def profile(
         t0 = float(entry(parsed(control), control, "functions", FIELD_AVERAGE, "timeStart"))
     except ValueError:
         raise ReadError(control, f"{FIELD_AVERAGE}.timeStart: not a number") from None
-    files = _mean_files(bed, solid if solid is not None else x_cloud_name(bed.run))
+    files = mean_files(bed, solid if solid is not None else x_cloud_name(bed.run))
     written = [
         d for d in times(bed.run)
         if float(d.name) > t0 + 1e-9 and (t_end is None or float(d.name) <= t_end + 1e-9)
@@ -196,22 +199,12 @@ def profile(
             bed.run / f"<time > {t0:g}>" / files["voidage"],
             f"no written time after the averaging's start (timeStart {t0:g} in {control})",
         )
-    for d in written:
-        for name in files.values():
-            if not (d / name).is_file():
-                raise ReadError(d / name, f"missing: the {FIELD_AVERAGE} mean at t = {d.name}")
-    n_cells = int(np.prod(bed.box.cells))
     voidage, solid_f, momentum = [], [], []
-    for d in written:
-        voidage.append(
-            interpolate(bed, read_vol_field(d / files["voidage"], n_cells), voidage_heights, x)
-        )
-        theta = read_vol_field(d / files["solid"], n_cells)
-        mom = read_vol_field(d / files["momentum"], n_cells)
-        if mom.ndim != 2:
-            raise ReadError(d / files["momentum"], "expected a volVectorField")
-        solid_f.append(interpolate(bed, theta, velocity_heights, x))
-        momentum.append(interpolate(bed, bed.sign * mom[:, bed.up], velocity_heights, x))
+    for d in written:  # the fields, or the summary kept where they were dropped
+        columns = time_columns(bed, d, files)
+        voidage.append(interpolate_columns(bed, columns["voidage"], voidage_heights, x))
+        solid_f.append(interpolate_columns(bed, columns["solid"], velocity_heights, x))
+        momentum.append(interpolate_columns(bed, columns["momentum"], velocity_heights, x))
     t_last = float(written[-1].name)
     T = {
         key: [averaged_time(d, name[: -len("Mean")]) for d in written]
@@ -258,6 +251,8 @@ def profile(
     if not clouds:
         raise ReadError(bed.run, f"no particles at a written time in {t0:g}-{t_last:g} s")
     rows = _per_time(bed, t, dp, clouds)
+    if dumps is None:  # the written times whose particles were dropped, from their summary
+        rows = sorted(rows + kept_rows(bed, t0, t_last, [c.time for c in clouds]), key=lambda r: r["t"])
     heights = np.array([r["bed"] for r in rows])
     weight = buoyant_weight(
         logged["parcels"],
