@@ -6,6 +6,7 @@ what a step writes: the averages, the pressure samples, the x cloud with the ato
 from __future__ import annotations
 
 import math
+import re
 import shutil
 import subprocess
 import sys
@@ -142,6 +143,10 @@ def test_a_checkpoint_goes_on_elsewhere_as_the_run_would_have(tmp_path: Path) ->
         cwd=work, check=True, capture_output=True,
     )  # fmt: skip
     assert (unpacked / "0.006" / "pMean").is_file()
+    # the case logs every 20 steps (logEvery), each cost line the sum of those 20
+    log = (unpacked / "log.diffusionLammpsFoam").read_text()
+    assert re.findall(r"^Time = (\S+)$", log, re.M) == ["0.002", "0.004", "0.006"]
+    assert len(re.findall(r"^cost: .* s over 20 steps ", log, re.M)) == 3
     samples = unpacked / "postProcessing" / "pBottom"
     assert sorted(p.name for p in samples.iterdir()) == ["0", "0.004"]  # one segment each
     (res,) = diffagg.bed.profiles([unpacked], out=work / "profiles", figures=False)

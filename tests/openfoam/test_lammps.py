@@ -378,6 +378,7 @@ BAD = {
     "ratio not an integer": ({}, ONE + "timestep 3e-5\n", "not a whole number"),
     "unknown key": ({"drag": "ErgunWenYu;\ndargModel x"}, ONE, "Unknown key 'dargModel'"),
     "unknown drag": ({"drag": "Stokes"}, ONE, "Unknown drag type Stokes"),
+    "no log": ({"drag": "ErgunWenYu;\nlogEvery 0"}, ONE, "logEvery 0 must be at least 1"),
     "no group": ({"group": "beads"}, ONE, "no group beads"),
     "atom outside the mesh": (
         {},
