@@ -79,7 +79,8 @@ void Foam::coarseGraining::seedComponents
             << " the same particles" << exit(FatalError);
     }
 
-    // One deposit per component, added to chunk by chunk
+    // One deposit per component, added to chunk by chunk; with a stencil
+    // the three in one pass, into vector accumulators (split at the end)
     PtrList<scalarField> cell(vector::nComponents);
     PtrList<scalarField> face(vector::nComponents);
     List<runningSum> sums(vector::nComponents);
@@ -87,7 +88,19 @@ void Foam::coarseGraining::seedComponents
     {
         cell.set(c, new scalarField);
         face.set(c, new scalarField);
-        seeding_->accumulators(cell[c], face[c]);
+        if (!haveStencil_ || c == 0)
+        {
+            seeding_->accumulators(cell[c], face[c]);
+        }
+    }
+    vectorField cellV;
+    vectorField faceV;
+    if (haveStencil_)
+    {
+        cellV.setSize(cell[0].size(), Zero);
+        faceV.setSize(face[0].size(), Zero);
+        cell[0].clear();
+        face[0].clear();
     }
     scale = 0;
 
@@ -98,21 +111,24 @@ void Foam::coarseGraining::seedComponents
             const label m = values.size();
             const SubList<label> ci(cells, m, start);
             const SubList<point> xi(positions, m, start);
+            const particleAmount qx(amount(values, start, 0));
+            const particleAmount qy(amount(values, start, 1));
+            const particleAmount qz(amount(values, start, 2));
+            const particleAmount* q[] = {&qx, &qy, &qz};
             for (direction c = 0; c < vector::nComponents; ++c)
             {
-                const particleAmount q(amount(values, start, c));
                 for (label i = 0; i < m; ++i)
                 {
-                    sums[c].add(q[i]);
+                    sums[c].add((*q[c])[i]);
                 }
-                if (haveStencil_)
+                if (!haveStencil_)
                 {
-                    seeding_->deposit(stencil_, start, q, cell[c], face[c]);
+                    seeding_->deposit(ci, xi, *q[c], cell[c], face[c]);
                 }
-                else
-                {
-                    seeding_->deposit(ci, xi, q, cell[c], face[c]);
-                }
+            }
+            if (haveStencil_)
+            {
+                seeding_->deposit(stencil_, start, qx, qy, qz, cellV, faceV);
             }
             for (label i = 0; i < m; ++i)
             {
@@ -124,6 +140,12 @@ void Foam::coarseGraining::seedComponents
     seeded.setSize(mesh_.nCells());
     for (direction c = 0; c < vector::nComponents; ++c)
     {
+        if (haveStencil_)
+        {
+            // One component at a time: no more memory than three scalars
+            cell[c] = cellV.component(c);
+            face[c] = faceV.component(c);
+        }
         total[c] = sums[c].total();
         seeded.replace(c, seeding_->density(cell[c], face[c]));
     }

@@ -96,6 +96,38 @@ void Foam::seedingModel::deposit
 }
 
 
+void Foam::seedingModel::deposit
+(
+    const stencil& s,
+    const label start,
+    const particleAmount& qx,
+    const particleAmount& qy,
+    const particleAmount& qz,
+    vectorField& cell,
+    vectorField& face
+) const
+{
+    const label n = qx.size();
+    const label* __restrict__ off = s.offsets.cdata() + start;
+    const label* __restrict__ target = s.targets.cdata();
+    const scalar* __restrict__ w = s.weights.cdata();
+    vector* __restrict__ c = cell.data();
+    vector* __restrict__ f = face.data();
+    for (label i = 0; i < n; ++i)
+    {
+        const scalar ax = qx[i], ay = qy[i], az = qz[i];
+        for (label k = off[i]; k < off[i + 1]; ++k)
+        {
+            const label t = target[k];
+            vector& to = (t >= 0 ? c[t] : f[-1 - t]);
+            to.x() += w[k]*ax;
+            to.y() += w[k]*ay;
+            to.z() += w[k]*az;
+        }
+    }
+}
+
+
 Foam::tmp<Foam::scalarField> Foam::seedingModel::seed
 (
     const labelUList& cells,

@@ -182,6 +182,22 @@ public:
             scalarField& face
         ) const;
 
+        //- The deposits of three amounts of the particles [start, start +
+        //  q.size()) (a vector quantity's components) by their stencil, in
+        //  one pass over it into vector accumulators: each component's sums
+        //  in deposit's order, bit for bit, and a cell's three components
+        //  in one cache line instead of three
+        void deposit
+        (
+            const stencil& s,
+            const label start,
+            const particleAmount& qx,
+            const particleAmount& qy,
+            const particleAmount& qz,
+            vectorField& cell,
+            vectorField& face
+        ) const;
+
         //- The density (amount per unit volume) of the finished deposits
         //  (collective); the accumulators are consumed.  Default: cell
         //  amounts over the cell volumes.
