@@ -176,7 +176,7 @@ def report(results: Path) -> str:
         lines.append("")
     figures = [
         f"`{name}`"
-        for name in ("profiles-pcm.png", "profiles-diffusion.png", "spectra.png")
+        for name in ("profiles-pcm.png", "profiles-diffusion.png", "spectra.png", "snapshots.png")
         if (results / name).is_file()
     ]
     lines += [f"Figures (`cases/case5-mueller/results/`): {', '.join(figures)}.", ""]

@@ -21,7 +21,7 @@ from diffagg import bed
 from diffagg._cloud import read_cloud, write_cloud
 from diffagg._exceptions import ReadError
 from diffagg._foamio import write_field_list, write_vol_field
-from diffagg.bed import analysis, written
+from diffagg.bed import analysis, averaged, written
 from diffagg.bed.averaged import SUMMARY_COLUMNS
 from diffagg.cli import main as cli_main
 
@@ -263,8 +263,24 @@ def test_profiles_of_a_synthetic_lammps_run(
     assert float(s["eps_s_max"]) == pytest.approx(0.64)
     spectra = _read(tmp_path / "out/spectra.csv")
     assert spectra and float(spectra[-1]["f_Hz"]) <= 20
-    for png in ("profiles-diffusion.png", "spectra.png"):
+    for png in ("profiles-diffusion.png", "spectra.png", "snapshots.png"):
         assert (tmp_path / "out" / png).stat().st_size > 0
+
+
+def test_the_snapshots_show_every_run_at_one_instant(tmp_path: Path) -> None:
+    """snapshots.png: PCM and diffusion at the latest written time both runs have their fields
+    at (here the one before the diffusion run's last, whose fields are gone); with none in
+    common, each run's latest."""
+    pcm = make_run(tmp_path / "runs", "coarse-pcm", smoothing="none")
+    diffusion = make_run(tmp_path / "runs", "fine")
+    last = max((d for d in diffusion.glob("*/alpha.air")), key=lambda f: float(f.parent.name))
+    last.unlink()
+    res = bed.profiles([pcm, diffusion], out=tmp_path / "out")
+    t_end = T0 + N_WRITES * DT_WRITE
+    assert averaged.snapshot_time(res) == pytest.approx(t_end - DT_WRITE)
+    assert (tmp_path / "out" / "snapshots.png").stat().st_size > 0
+    res[0]["snapshot_times"] = [t_end]
+    assert averaged.snapshot_time(res) is None
 
 
 def test_lammps_dumps_give_the_clouds_bed(tmp_path: Path) -> None:

@@ -397,13 +397,24 @@ def analyse(
         "se_bed": batch_error(heights),
         "top": float(np.mean([r["top"] for r in window])) if window else float("nan"),
         "above": float(np.mean([r["above"] for r in window])) if window else float("nan"),
-        "snapshot": (
-            float(last[-1].name),
-            1 - bed.depth_average(read_field(bed.run, last[-1].name, alpha_name)),
-        )
-        if last
-        else None,
+        "snapshot": (float(last[-1].name), solid_snapshot(bed, last[-1].name)) if last else None,
     }
+
+
+def snapshot_times(bed: Bed) -> list[float]:
+    """The written times after the start of a run with the fluid's volume fraction
+    ``alpha.<phase>``."""
+    return [
+        float(d.name)
+        for d in times(bed.run)
+        if float(d.name) > 0 and (d / f"alpha.{bed.phase}").is_file()
+    ]
+
+
+def solid_snapshot(bed: Bed, time: str) -> npt.NDArray[np.float64]:
+    """The solid fraction the fluid sees, ``1 - alpha.<phase>``, at the written time ``time``,
+    averaged over the depth: ``[height, width]``, from the bottom up."""
+    return 1 - bed.depth_average(read_field(bed.run, time, f"alpha.{bed.phase}"))
 
 
 def method_of(bed: Bed, d_mean: float) -> tuple[str, float]:

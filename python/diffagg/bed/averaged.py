@@ -39,7 +39,9 @@ Each run's method (``pcm`` for ``smoothing none``, else ``diffusion``), b/d_p, t
 superficial velocity U0 and Δx/d_p (the cells' width across the bed over the particles'
 mean diameter) are read from the run. Writes ``profiles.csv``, ``profiles-se.csv`` (the same
 rows, the value the standard error), ``summary.csv`` (one row per run), ``spectra.csv`` and
-the figures ``profiles-<method>.png`` and ``spectra.png``.
+the figures ``profiles-<method>.png``, ``spectra.png`` and ``snapshots.png`` (the solid fraction
+of every run at one instant: the latest written time all the runs have their fields at, or each
+run's latest if they share none).
 """
 
 from __future__ import annotations
@@ -61,6 +63,8 @@ from .analysis import (
     drag_series,
     log_statistics,
     method_of,
+    snapshot_times,
+    solid_snapshot,
     status_of,
 )
 from .case import (
@@ -294,6 +298,7 @@ def profile(
         "above": float(np.mean([r["above"] for r in rows])),
         "logged": {k: v for k, v in logged.items() if k != "log"},
         "simulated": simulated,
+        "snapshot_times": snapshot_times(bed),
     }
 
 
@@ -401,7 +406,56 @@ def _figures(res: list[dict[str, Any]], out: Path) -> list[str]:
     fig.tight_layout()
     fig.savefig(out / "spectra.png", dpi=120)
     plt.close(fig)
-    return [*written, "spectra.png"]
+    written.append("spectra.png")
+    if _snapshot_figure(res, out, plt):
+        written.append("snapshots.png")
+    return written
+
+
+def snapshot_time(res: list[dict[str, Any]]) -> float | None:
+    """One instant for the runs' snapshots: the latest written time at which every run has
+    its fields (None if they have none in common: each run's latest is shown)."""
+    common = set.intersection(*({round(t, 9) for t in r["snapshot_times"]} for r in res))
+    return max(common) if common else None
+
+
+def _snapshot_figure(res: list[dict[str, Any]], out: Path, plt: Any) -> bool:
+    """snapshots.png: the solid fraction 1 - alpha.<phase>, averaged over the depth, of every
+    run at one instant (:func:`snapshot_time`); a row per method, the coarsest mesh first."""
+    t_common = snapshot_time(res)
+    methods = sorted({r["method"] for r in res})
+    rows = {m: sorted((r for r in res if r["method"] == m),
+                      key=lambda r: (r["U0"], str(r["b_dp"]), -r["dx_dp"])) for m in methods}  # fmt: skip
+    n_cols = max(len(v) for v in rows.values())
+    fig, axes = plt.subplots(
+        len(methods), n_cols, figsize=(1.8 * n_cols + 1.6, 3.6 * len(methods)), squeeze=False,
+        layout="constrained",
+    )  # fmt: skip
+    shown = False
+    for i, m in enumerate(methods):
+        for j in range(n_cols):
+            ax = axes[i][j]
+            if j >= len(rows[m]) or not rows[m][j]["snapshot_times"]:
+                ax.axis("off")
+                continue
+            r = rows[m][j]
+            bed = r["bed_case"]
+            t = t_common if t_common is not None else r["snapshot_times"][-1]
+            name = next(d.name for d in times(bed.run) if abs(float(d.name) - t) < 1e-9)
+            image = ax.imshow(
+                solid_snapshot(bed, name), origin="lower", vmin=0, vmax=0.65, cmap="viridis",
+                extent=(0, 1e3 * bed.width, 0, 1e3 * bed.height),
+            )  # fmt: skip
+            ax.set_title(f"{r['name']}\nt = {t:g} s", fontsize=7)
+            ax.set_xticks([])
+            if j == 0:
+                ax.set_ylabel("y [mm]")
+            shown = True
+    if shown:
+        fig.colorbar(image, ax=axes, shrink=0.6, label="solid fraction 1 - alpha (depth mean)")
+        fig.savefig(out / "snapshots.png", dpi=120)
+    plt.close(fig)
+    return shown
 
 
 def profiles(
