@@ -47,7 +47,7 @@ void Foam::coarseGraining::seedVolume
         scalarField cell;
         scalarField face;
         seeding_->accumulators(cell, face);
-        seeding_->deposit(stencil_, 0, Vp, cell, face);
+        seeding_->deposit(stencil_, Vp, cell, face);
         alphaSeed_ = seeding_->density(cell, face);
     }
     else
@@ -93,15 +93,10 @@ void Foam::coarseGraining::seedComponents
             seeding_->accumulators(cell[c], face[c]);
         }
     }
-    vectorField cellV;
-    vectorField faceV;
-    if (haveStencil_)
-    {
-        cellV.setSize(cell[0].size(), Zero);
-        faceV.setSize(face[0].size(), Zero);
-        cell[0].clear();
-        face[0].clear();
-    }
+    // With a stencil, the amounts gathered in its row order (24 B a
+    // particle), then deposited row by row: the mesh walked in order
+    vectorField qRows(haveStencil_ ? stencil_.size() : 0);
+    const label* __restrict__ rowOf = stencil_.rows.cdata();
     scale = 0;
 
     source
@@ -128,7 +123,10 @@ void Foam::coarseGraining::seedComponents
             }
             if (haveStencil_)
             {
-                seeding_->deposit(stencil_, start, qx, qy, qz, cellV, faceV);
+                for (label i = 0; i < m; ++i)
+                {
+                    qRows[rowOf[start + i]] = vector(qx[i], qy[i], qz[i]);
+                }
             }
             for (label i = 0; i < m; ++i)
             {
@@ -136,6 +134,18 @@ void Foam::coarseGraining::seedComponents
             }
         }
     );
+
+    vectorField cellV;
+    vectorField faceV;
+    if (haveStencil_)
+    {
+        cellV.setSize(cell[0].size(), Zero);
+        faceV.setSize(face[0].size(), Zero);
+        cell[0].clear();
+        face[0].clear();
+        seeding_->deposit(stencil_, qRows, cellV, faceV);
+        qRows.clear();
+    }
 
     seeded.setSize(mesh_.nCells());
     for (direction c = 0; c < vector::nComponents; ++c)

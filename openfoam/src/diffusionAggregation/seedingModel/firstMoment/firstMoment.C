@@ -294,11 +294,13 @@ bool Foam::seedingModels::firstMoment::makeStencil
         }
     }
 
-    // Entries in cell order first: count[i] of particle i at sorted[i]
-    DynamicList<label> targets(4*nP);
-    DynamicList<scalar> weights(4*nP);
-    labelList sortedAt(nP);
-    labelList count(nP);
+    // The rows in cell order: row k is particle order[k]
+    s.targets.clear();
+    s.weights.clear();
+    s.targets.reserve(4*nP);
+    s.weights.reserve(4*nP);
+    s.offsets.setSize(nP + 1);
+    s.offsets[0] = 0;
     DynamicList<label> nbr(32);
     DynamicList<vector> e(32);
     DynamicList<scalar> w(32);
@@ -314,40 +316,26 @@ bool Foam::seedingModels::firstMoment::makeStencil
             meshTools::constrainDirection(mesh_, mesh_.solutionD(), d);
             solveWeights(e, d, w.data());
 
-            sortedAt[i] = targets.size();
             scalar given = 0;
             forAll(nbr, j)
             {
                 if (w[j] <= 0) continue;
-                targets.append(nbr[j]);
-                weights.append(w[j]);
+                s.targets.append(nbr[j]);
+                s.weights.append(w[j]);
                 given += w[j];
             }
-            targets.append(celli);
-            weights.append(1 - given);
-            count[i] = targets.size() - sortedAt[i];
+            s.targets.append(celli);
+            s.weights.append(1 - given);
+            s.offsets[k + 1] = s.targets.size();
         }
     }
 
-    // Then in particle order, as the quantities come
-    s.offsets.setSize(nP + 1);
-    s.offsets[0] = 0;
-    for (label i = 0; i < nP; ++i)
+    s.rows.setSize(nP);
+    forAll(order, k)
     {
-        s.offsets[i + 1] = s.offsets[i] + count[i];
+        s.rows[order[k]] = k;
     }
-    s.targets.setSize(targets.size());
-    s.weights.setSize(weights.size());
-    for (label i = 0; i < nP; ++i)
-    {
-        const label from = sortedAt[i];
-        const label to = s.offsets[i];
-        for (label k = 0; k < count[i]; ++k)
-        {
-            s.targets[to + k] = targets[from + k];
-            s.weights[to + k] = weights[from + k];
-        }
-    }
+    s.particles.transfer(order);
     return true;
 }
 
@@ -363,7 +351,7 @@ void Foam::seedingModels::firstMoment::deposit
 {
     stencil s;
     makeStencil(cells, positions, s);
-    seedingModel::deposit(s, 0, q, amount, faceAmount);
+    seedingModel::deposit(s, q, amount, faceAmount);
 }
 
 

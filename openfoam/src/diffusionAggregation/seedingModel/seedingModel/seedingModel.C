@@ -65,22 +65,22 @@ void Foam::seedingModel::accumulators
 void Foam::seedingModel::deposit
 (
     const stencil& s,
-    const label start,
     const particleAmount& q,
     scalarField& cell,
     scalarField& face
 ) const
 {
-    const label n = q.size();
-    const label* __restrict__ off = s.offsets.cdata() + start;
+    const label n = s.size();
+    const label* __restrict__ off = s.offsets.cdata();
     const label* __restrict__ target = s.targets.cdata();
     const scalar* __restrict__ w = s.weights.cdata();
+    const label* __restrict__ particle = s.particles.cdata();
     scalar* __restrict__ c = cell.data();
     scalar* __restrict__ f = face.data();
-    for (label i = 0; i < n; ++i)
+    for (label r = 0; r < n; ++r)
     {
-        const scalar qi = q[i];
-        for (label k = off[i]; k < off[i + 1]; ++k)
+        const scalar qi = q[particle[r]];
+        for (label k = off[r]; k < off[r + 1]; ++k)
         {
             const label t = target[k];
             if (t >= 0)
@@ -99,24 +99,22 @@ void Foam::seedingModel::deposit
 void Foam::seedingModel::deposit
 (
     const stencil& s,
-    const label start,
-    const particleAmount& qx,
-    const particleAmount& qy,
-    const particleAmount& qz,
+    const UList<vector>& qRows,
     vectorField& cell,
     vectorField& face
 ) const
 {
-    const label n = qx.size();
-    const label* __restrict__ off = s.offsets.cdata() + start;
+    const label n = s.size();
+    const label* __restrict__ off = s.offsets.cdata();
     const label* __restrict__ target = s.targets.cdata();
     const scalar* __restrict__ w = s.weights.cdata();
+    const vector* __restrict__ q = qRows.cdata();
     vector* __restrict__ c = cell.data();
     vector* __restrict__ f = face.data();
-    for (label i = 0; i < n; ++i)
+    for (label r = 0; r < n; ++r)
     {
-        const scalar ax = qx[i], ay = qy[i], az = qz[i];
-        for (label k = off[i]; k < off[i + 1]; ++k)
+        const scalar ax = q[r].x(), ay = q[r].y(), az = q[r].z();
+        for (label k = off[r]; k < off[r + 1]; ++k)
         {
             const label t = target[k];
             vector& to = (t >= 0 ? c[t] : f[-1 - t]);
