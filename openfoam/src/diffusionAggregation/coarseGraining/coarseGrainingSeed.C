@@ -125,6 +125,10 @@ void Foam::coarseGraining::seedComponents
             {
                 for (label i = 0; i < m; ++i)
                 {
+                    if (i + 16 < m)
+                    {
+                        __builtin_prefetch(&qRows[rowOf[start + i + 16]], 1);
+                    }
                     qRows[rowOf[start + i]] = vector(qx[i], qy[i], qz[i]);
                 }
             }

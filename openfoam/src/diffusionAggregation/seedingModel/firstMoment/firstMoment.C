@@ -295,6 +295,7 @@ bool Foam::seedingModels::firstMoment::makeStencil
     }
 
     // The rows in cell order: row k is particle order[k]
+    const label prefetchAhead = 16;
     s.targets.clear();
     s.weights.clear();
     s.targets.reserve(4*nP);
@@ -312,6 +313,11 @@ bool Foam::seedingModels::firstMoment::makeStencil
         for (label k = start[celli]; k < start[celli + 1]; ++k)
         {
             const label i = order[k];
+            // The particles come in random order: fetch ahead
+            if (k + prefetchAhead < nP)
+            {
+                __builtin_prefetch(&positions[order[k + prefetchAhead]]);
+            }
             vector d(positions[i] - C[celli]);
             meshTools::constrainDirection(mesh_, mesh_.solutionD(), d);
             solveWeights(e, d, w.data());
