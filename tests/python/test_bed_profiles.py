@@ -446,3 +446,34 @@ def test_a_log_written_every_n_steps(tmp_path: Path) -> None:
     stats = analysis.log_statistics(bed.read_bed(run))
     assert stats["s_per_step"] == pytest.approx(0.1, rel=1e-12)
     assert stats["split"]["DEM"] == pytest.approx(0.06, rel=1e-12)
+
+
+def test_merge_keeps_the_runs_read_before(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """--merge: a run read later joins the tables of one read before (its rows replaced if read
+    again, never doubled); the figures show both; tables of other columns are refused, with
+    nothing written."""
+    make_run(tmp_path / "runs", "fine")
+    make_run(tmp_path / "runs", "coarse-pcm", smoothing="none")
+    monkeypatch.chdir(tmp_path)
+    assert cli_main(["profiles", "runs/fine", "--out", "out"]) == 0
+    alone = (tmp_path / "out/profiles.csv").read_text()
+    assert cli_main(["profiles", "runs/coarse-pcm", "--out", "out", "--merge"]) == 0
+    assert cli_main(["profiles", "runs/fine", "--out", "out", "--merge"]) == 0
+    both = _read(tmp_path / "out/profiles.csv")
+    assert sorted({r["run"] for r in both}) == ["coarse-pcm", "fine"]
+    assert len(both) == 2 * 3 * 100
+    assert [r for r in both if r["run"] == "fine"] == [
+        r for r in csv.DictReader(alone.splitlines())
+    ]
+    assert [r["run"] for r in _read(tmp_path / "out/summary.csv")] == ["coarse-pcm", "fine"]
+    drawn = bed.tables.table_runs(tmp_path / "out")
+    assert {r["name"]: r["method"] for r in drawn} == {"coarse-pcm": "pcm", "fine": "diffusion"}
+    fine = next(r for r in drawn if r["name"] == "fine")
+    assert fine["voidage"].shape == (2, 100) and fine["velocity_heights"] == (0.0199,)
+    for png in ("profiles-pcm.png", "profiles-diffusion.png"):
+        assert (tmp_path / "out" / png).stat().st_size > 0
+    summary = tmp_path / "out/summary.csv"
+    summary.write_text("run,other\nx,1\n")
+    before = (tmp_path / "out/profiles.csv").read_text()
+    assert cli_main(["profiles", "runs/fine", "--out", "out", "--merge"]) != 0
+    assert (tmp_path / "out/profiles.csv").read_text() == before

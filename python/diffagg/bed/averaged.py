@@ -79,6 +79,7 @@ from .case import (
     x_cloud_name,
 )
 from .signal import N_BATCHES, batch_error, batch_se, signal_statistics
+from .tables import TABLES, merged, table_runs
 from .written import kept_rows, mean_files, time_columns
 
 __all__ = ["PROFILE_COLUMNS", "SUMMARY_COLUMNS", "batch_means", "profile", "profiles"]
@@ -256,7 +257,9 @@ def profile(
         raise ReadError(bed.run, f"no particles at a written time in {t0:g}-{t_last:g} s")
     rows = _per_time(bed, t, dp, clouds)
     if dumps is None:  # the written times whose particles were dropped, from their summary
-        rows = sorted(rows + kept_rows(bed, t0, t_last, [c.time for c in clouds]), key=lambda r: r["t"])
+        rows = sorted(
+            rows + kept_rows(bed, t0, t_last, [c.time for c in clouds]), key=lambda r: r["t"]
+        )
     heights = np.array([r["bed"] for r in rows])
     weight = buoyant_weight(
         logged["parcels"],
@@ -363,7 +366,8 @@ def _spectra_rows(res: list[dict[str, Any]]) -> str:
     return _csv(("run", "f_Hz", "power"), rows)
 
 
-def _figures(res: list[dict[str, Any]], out: Path) -> list[str]:
+def _figures(res: list[dict[str, Any]], out: Path, plotted: list[dict[str, Any]]) -> list[str]:
+    """The profile and spectrum figures of the runs ``plotted``, the snapshots of ``res``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -371,8 +375,8 @@ def _figures(res: list[dict[str, Any]], out: Path) -> list[str]:
 
     written = []
     styles = ["-", "--", ":", "-."]
-    for method in sorted({r["method"] for r in res}):
-        runs = [r for r in res if r["method"] == method]
+    for method in sorted({r["method"] for r in plotted}):
+        runs = [r for r in plotted if r["method"] == method]
         meshes = sorted({round(r["dx_dp"], 2) for r in runs}, reverse=True)
         others = sorted({(r["b_dp"], r["U0"]) for r in runs}, key=str)
         panels = [("voidage", y) for y in runs[0]["voidage_heights"]]
@@ -397,7 +401,7 @@ def _figures(res: list[dict[str, Any]], out: Path) -> list[str]:
         plt.close(fig)
         written.append(f"profiles-{method}.png")
     fig, ax = plt.subplots(figsize=(6, 4))
-    for r in res:
+    for r in plotted:
         ax.semilogy(r["stats"]["f"], r["stats"]["P"] + 1e-30, lw=0.8, label=r["name"])
     ax.set_xlim(0, 20)
     ax.set_xlabel("f [Hz]")
@@ -462,24 +466,32 @@ def profiles(
     runs: Sequence[PathLike],
     out: PathLike | None = None,
     figures: bool = True,
+    merge: bool = False,
     **options: Any,
 ) -> list[dict[str, Any]]:
     """Read every run (:func:`profile`, ``options`` passed on), then write profiles.csv,
     profiles-se.csv, summary.csv, spectra.csv and the figures into ``out`` (default: the
-    first run's parent folder); nothing is written if a run cannot be read."""
+    first run's parent folder); nothing is written if a run cannot be read. ``merge``: the
+    tables' rows of the runs already in ``out`` and not read now are kept (a study whose runs
+    end at different times or on different machines), the profile and spectrum figures drawn
+    from all of them, the snapshots of the runs read now."""
     folders = [Path(r) for r in runs]
     if not folders:
         raise ConfigError("no run folders given")
     res = [profile(r, **options) for r in folders]
     dest = Path(out) if out is not None else folders[0].parent
+    texts = {
+        "profiles.csv": _profile_rows(res, ""),
+        "profiles-se.csv": _profile_rows(res, "se_"),
+        "summary.csv": _summary_rows(res),
+        "spectra.csv": _spectra_rows(res),
+    }
+    if merge:
+        names = {r["name"] for r in res}
+        texts = {name: merged(dest / name, text, names) for name, text in texts.items()}
     dest.mkdir(parents=True, exist_ok=True)
-    for name, text in (
-        ("profiles.csv", _profile_rows(res, "")),
-        ("profiles-se.csv", _profile_rows(res, "se_")),
-        ("summary.csv", _summary_rows(res)),
-        ("spectra.csv", _spectra_rows(res)),
-    ):
-        _atomic_write(dest / name, [text.encode()])
+    for name in TABLES:
+        _atomic_write(dest / name, [texts[name].encode()])
     if figures:
-        _figures(res, dest)
+        _figures(res, dest, table_runs(dest) if merge else res)
     return res

@@ -90,6 +90,12 @@ def add_profile_arguments(ap: argparse.ArgumentParser) -> None:
         "(default: fieldAverage1's timeStart)",
     )
     ap.add_argument("--out", type=Path, default=None, help="folder of the tables and figures")
+    ap.add_argument(
+        "--merge",
+        action="store_true",
+        help="keep the rows of the runs already in --out's tables and not named here (the "
+        "runs named replace theirs); the profile and spectrum figures of all of them",
+    )
 
 
 def _with_logs(runs: list[Path], command: str) -> list[Path]:
@@ -129,6 +135,7 @@ def run_profiles(a: argparse.Namespace) -> int:
         t_end=a.tEnd,
         dumps=a.dumps,
         t_start=a.tStart,
+        merge=a.merge,
     )
     out = a.out if a.out is not None else runs[0].parent
     for r in res:

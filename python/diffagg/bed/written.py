@@ -70,7 +70,9 @@ def time_columns(bed: Bed, folder: Path, files: dict[str, str]) -> dict[str, np.
     kept = folder / KEPT
     if not kept.is_file():
         missing = next(folder / n for n in files.values() if not (folder / n).is_file())
-        raise ReadError(missing, f"missing (and no {KEPT}): the fieldAverage1 mean at t = {folder.name}")
+        raise ReadError(
+            missing, f"missing (and no {KEPT}): the fieldAverage1 mean at t = {folder.name}"
+        )
     with np.load(kept) as data:
         shape = bed.depth_average(np.zeros(int(np.prod(bed.box.cells)))).shape
         out = {}
@@ -144,4 +146,3 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
-
