@@ -95,18 +95,28 @@ def make(
     shutil.copy(packing, run / "packing.data")
     (run / "system/blockMeshDict").write_text(block_mesh(MESHES[dx]))
 
-    _replace(run / "0.orig/U.air", r"uniform \(0 0\.6 0\);\n(\s+)value           uniform \(0 0\.6 0\);",
-             f"uniform (0 {U0:g} 0);\n\\1value           uniform (0 {U0:g} 0);")
+    _replace(
+        run / "0.orig/U.air",
+        r"uniform \(0 0\.6 0\);\n(\s+)value           uniform \(0 0\.6 0\);",
+        f"uniform (0 {U0:g} 0);\n\\1value           uniform (0 {U0:g} 0);",
+    )
     agg = run / "constant/diffusionAggregateDict"
     _replace(agg, r"^smoothing .*$", f"smoothing       {smoothing};")
-    _replace(agg, r"^bandwidth .*$", f"bandwidth       {bandwidth:g};              // b = {bandwidth:g} d_p")
+    _replace(
+        agg,
+        r"^bandwidth .*$",
+        f"bandwidth       {bandwidth:g};              // b = {bandwidth:g} d_p",
+    )
     cd = run / "system/controlDict"
     _replace(cd, r"^endTime .*$", f"endTime         {end:g};")
     _replace(cd, r"^writeInterval .*$", f"writeInterval   {write:g};")
     _replace(cd, r"^(\s+)timeStart .*$", f"\\1timeStart       {average_start:g};")
     steps = round(write / LAMMPS_STEP)
-    _replace(run / "in.bed", r"^dump  .*$",
-             f"dump            bed all custom {steps} dump.bed.* id type x y z vx vy vz diameter mass")
+    _replace(
+        run / "in.bed",
+        r"^dump  .*$",
+        f"dump            bed all custom {steps} dump.bed.* id type x y z vx vy vz diameter mass",
+    )
     (run / "system/README").write_text(
         f"made by makeRun.py --dx {dx} --smoothing {smoothing} --bandwidth {bandwidth:g} "
         f"--U0 {U0:g} --end {end:g} --write {write:g} --averageStart {average_start:g}\n"

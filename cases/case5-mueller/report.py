@@ -94,7 +94,9 @@ def _summary_table(rows: list[dict[str, str]]) -> list[str]:
         ("dp_std_Pa", "std Δp [Pa]"), ("dp_std_2se_Pa", "± 2 SE"),
         ("f_mean_Hz", "f_mean [Hz]"), ("f_mean_2se_Hz", "± 2 SE"),
         ("bed_height_m", "bed height [m]"), ("share_above_bed", "share above"),
-        ("eps_s_max", "ε_s max"), ("clipped_max", "cells clipped (max)"),
+        ("eps_s_max", "ε_s max"), ("eps_s_max_t_s", "first at t [s]"),
+        ("eps_s_max_x_m", "x [m]"), ("eps_s_max_y_m", "y [m]"),
+        ("clipped_max", "cells clipped (max)"),
         ("cpu_s_per_simulated_s", "CPU s per simulated s"),
     ]  # fmt: skip
     lines = ["| " + " | ".join(c[1] for c in cols) + " |", "|" + "---|" * len(cols)]
@@ -142,7 +144,10 @@ def report(results: Path) -> str:
         "W′ is the bed's weight less buoyancy per unit area; Δp the pressure below the bed",
         "(bottom patch) minus the probe's above it, less the air's own head. Bands: 2 standard",
         "errors of batch means. CPU s per simulated s: the solver's ExecutionTime over the",
-        "simulated time (on the shared 2-core machine).",
+        "simulated time (on the shared 2-core machine). ε_s max: the largest smoothed solid",
+        "fraction of the logged steps (DPMFoam's packing limit alphaMax 0.63 clips the fluid's",
+        "at 0.63), first reached at t in the cell centred x across the width and y above the",
+        "bottom (nan: a run logged before the solver said where).",
         "",
         *_summary_table(summary),
         "",

@@ -477,3 +477,25 @@ def test_merge_keeps_the_runs_read_before(tmp_path: Path, monkeypatch: pytest.Mo
     before = (tmp_path / "out/profiles.csv").read_text()
     assert cli_main(["profiles", "runs/fine", "--out", "out", "--merge"]) != 0
     assert (tmp_path / "out/profiles.csv").read_text() == before
+
+
+def test_when_and_where_the_solid_fraction_peaked(tmp_path: Path) -> None:
+    """summary.csv: the first logged time the smoothed solid fraction reached its largest value
+    and where (diffusionLammpsFoam's maxAt), across the width and above the bottom; a table
+    written before those columns is merged with nan in them."""
+    run = make_run(tmp_path / "runs", "fine")
+    log = run / "log.diffusionLammpsFoam"
+    log.write_text(
+        log.read_text().replace("iterations 3\n", "iterations 3 maxAt (0.011 0.021 0.005)\n")
+    )
+    out = tmp_path / "out"
+    old = ",".join(SUMMARY_COLUMNS[:-3]) + "\nolder," + ",".join(["1"] * (len(SUMMARY_COLUMNS) - 4))
+    out.mkdir()
+    (out / "summary.csv").write_text(old + "\n")
+    bed.profiles([run], out=out, figures=False, merge=True)
+    older, s = _read(out / "summary.csv")
+    assert float(s["eps_s_max"]) == pytest.approx(0.64)
+    assert float(s["eps_s_max_t_s"]) == pytest.approx(1.4)
+    assert float(s["eps_s_max_x_m"]) == pytest.approx(0.011 - LO[0])
+    assert float(s["eps_s_max_y_m"]) == pytest.approx(0.021 - LO[1])
+    assert older["run"] == "older" and older["eps_s_max_t_s"] == "nan"

@@ -59,7 +59,8 @@ Usage
     solvers' residuals and the execution time), the values of that step but
     the cost split, which sums the steps since the last logged one:
     \verbatim
-    aggregation theta: atoms N particleSum .. cellSum .. relError .. ..
+    aggregation theta: atoms N particleSum .. cellSum .. relError .. min ..
+        max .. clipped .. iterations .. maxAt (x y z)
     aggregation Su: particleSum (..) cellSum (..) relError .. iterations ..
     power balance: particles .. fluid .. relDifference ..
     cost: DEM .. locate+exchange .. aggregation .. interpolation .. fluid

@@ -67,6 +67,24 @@
     const label nAtoms = returnReduce(exchange.size(), sumOp<label>());
     if (logStep)
     {
+        // Where the largest solid fraction is (the first such cell of the
+        // rank holding it)
+        List<Tuple2<scalar, point>> largest(Pstream::nProcs());
+        largest[Pstream::myProcNo()] = Tuple2<scalar, point>(-GREAT, Zero);
+        if (theta.size())
+        {
+            const label at = findMax(theta);
+            largest[Pstream::myProcNo()] =
+                Tuple2<scalar, point>(theta[at], mesh.C()[at]);
+        }
+        Pstream::gatherList(largest);
+        Pstream::scatterList(largest);
+        Tuple2<scalar, point> maxAt = largest[0];
+        for (const auto& l : largest)
+        {
+            if (l.first() > maxAt.first()) maxAt = l;
+        }
+
         Info<< "aggregation theta: atoms " << nAtoms
             << " particleSum " << num(atomVolume).c_str()
             << " cellSum " << num(cellVolume).c_str()
@@ -74,6 +92,7 @@
             << num(mag(cellVolume - atomVolume)/max(atomVolume, VSMALL)).c_str()
             << " min " << gMin(theta) << " max " << gMax(theta)
             << " clipped " << nClipped
-            << " iterations " << nIter << endl;
+            << " iterations " << nIter
+            << " maxAt " << maxAt.second() << endl;
     }
 }

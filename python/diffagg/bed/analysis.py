@@ -86,6 +86,23 @@ def run_time(log: str) -> tuple[float, float]:
 COST_PARTS = ("DEM", "locate+exchange", "aggregation", "interpolation", "fluid")
 
 
+def _largest_theta(log: str, largest: float) -> tuple[float, npt.NDArray[np.float64]]:
+    """The first logged time at which the smoothed solid fraction reached ``largest`` and its
+    cell's centre (diffusionLammpsFoam's ``maxAt (x y z)``; nan where the log has none)."""
+    now = float("nan")
+    for m in re.finditer(
+        rf"^Time = ({NUM})$|^aggregation theta: .* max ({NUM}) clipped \d+ iterations \d+"
+        rf" maxAt \(({NUM}) ({NUM}) ({NUM})\)",
+        log,
+        re.MULTILINE,
+    ):
+        if m[1] is not None:
+            now = float(m[1])
+        elif float(m[2]) >= largest:
+            return now, np.array([float(m[3]), float(m[4]), float(m[5])])
+    return float("nan"), np.full(3, np.nan)
+
+
 def log_statistics(bed: Bed) -> dict[str, Any]:
     """From the solver log: the particles' count, the largest smoothed solid fraction, the
     cells clipped, the Courant number, the aggregation's and the interpolation's share of the
@@ -120,6 +137,7 @@ def log_statistics(bed: Bed) -> dict[str, Any]:
         split = {p: float(lines[:, i].sum() / total) for i, p in enumerate(COST_PARTS)}
     if not parcels or not len(theta) or not len(cost):
         raise ReadError(path, f"no 'aggregation theta' and cost lines: not a {bed.solver} log")
+    when, where = _largest_theta(log, float(theta[:, 0].max()) if len(theta) else np.nan)
     power = np.array(re.findall(rf"power balance: .* relDifference ({NUM})", log), dtype=float)
     co = np.array(re.findall(rf"Courant Number mean: {NUM} max: ({NUM})", log), dtype=float)
     cpu, wall = run_time(log)
@@ -127,6 +145,8 @@ def log_statistics(bed: Bed) -> dict[str, Any]:
         "log": log,
         "parcels": int(parcels[-1]),
         "eps_max": float(theta[:, 0].max()),
+        "eps_max_t": when,
+        "eps_max_at": where,
         "clipped_max": int(theta[:, 1].max()),
         "cost": float(cost[:, 0].sum() / cost[:, 1].sum()),
         "interp": float(interp.sum() / cost[:, 1].sum()),

@@ -105,6 +105,7 @@ SUMMARY_COLUMNS = (
     "bed_height_m", "bed_height_2se_m", "share_above_bed", "eps_s_max", "clipped_max",
     "cpu_s", "wall_s", "simulated_s", "cpu_s_per_simulated_s", "share_DEM",
     "share_locate_exchange", "share_aggregation", "share_interpolation", "share_fluid",
+    "eps_s_max_t_s", "eps_s_max_x_m", "eps_s_max_y_m",
 )  # fmt: skip
 FIELD_AVERAGE = "fieldAverage1"
 
@@ -353,8 +354,16 @@ def _summary_rows(res: list[dict[str, Any]]) -> str:
             *(split.get(p, float("nan")) for p in ("DEM", "locate+exchange")),
             split.get("aggregation", log["cost"]), split.get("interpolation", log["interp"]),
             split.get("fluid", float("nan")),
+            log["eps_max_t"], *_across_and_up(r["bed_case"], log["eps_max_at"]),
         ])  # fmt: skip
     return _csv(SUMMARY_COLUMNS, rows)
+
+
+def _across_and_up(bed: Bed, point: npt.NDArray[np.float64]) -> tuple[float, float]:
+    """A point's distance across the width from the box's side and its height above the
+    bottom (nan for nan)."""
+    lo = bed.box.lo[bed.width_axis]
+    return float(point[bed.width_axis] - lo), float(bed.heights(point[None, :])[0])
 
 
 def _spectra_rows(res: list[dict[str, Any]]) -> str:

@@ -22,15 +22,23 @@ TABLES = ("profiles.csv", "profiles-se.csv", "summary.csv", "spectra.csv")
 
 def merged(existing: Path, new_text: str, names: set[str]) -> str:
     """``new_text`` (a table, its header first) after the rows of the table ``existing`` whose
-    run is not in ``names``; ``new_text`` alone if there is no ``existing``. A table whose
-    columns differ is an error naming it."""
+    run is not in ``names``; ``new_text`` alone if there is no ``existing``. A table written
+    before columns were added at the end has its rows padded with nan; one whose columns
+    differ otherwise is an error naming it."""
     if not existing.is_file():
         return new_text
     old = existing.read_text().splitlines(keepends=True)
     new = new_text.splitlines(keepends=True)
-    if not old or old[0] != new[0]:
+    old_columns = next(csv.reader(old[:1]), [])
+    new_columns = next(csv.reader(new[:1]))
+    if not old_columns or old_columns != new_columns[: len(old_columns)]:
         raise ReadError(existing, "its columns are not those diffagg profiles writes: not merged")
-    kept = [line for line in old[1:] if next(csv.reader([line]))[0] not in names]
+    pad = ",nan" * (len(new_columns) - len(old_columns))
+    kept = [
+        line.rstrip("\n") + pad + "\n"
+        for line in old[1:]
+        if next(csv.reader([line]))[0] not in names
+    ]
     return "".join([new[0], *kept, *new[1:]])
 
 
