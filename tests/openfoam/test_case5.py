@@ -145,8 +145,8 @@ def test_a_checkpoint_goes_on_elsewhere_as_the_run_would_have(tmp_path: Path) ->
     assert (unpacked / "0.006" / "pMean").is_file()
     # the case logs every 20 steps (logEvery), each cost line the sum of those 20
     log = (unpacked / "log.diffusionLammpsFoam").read_text()
-    assert re.findall(r"^Time = (\S+)$", log, re.M) == ["0.002", "0.004", "0.006"]
-    assert len(re.findall(r"^cost: .* s over 20 steps ", log, re.M)) == 3
+    assert re.findall(r"^Time = (\S+)$", log, re.MULTILINE) == ["0.002", "0.004", "0.006"]
+    assert len(re.findall(r"^cost: .* s over 20 steps ", log, re.MULTILINE)) == 3
     samples = unpacked / "postProcessing" / "pBottom"
     assert sorted(p.name for p in samples.iterdir()) == ["0", "0.004"]  # one segment each
     (res,) = diffagg.bed.profiles([unpacked], out=work / "profiles", figures=False)
