@@ -152,7 +152,7 @@ def test_a_checkpoint_goes_on_elsewhere_as_the_run_would_have(tmp_path: Path) ->
     (res,) = diffagg.bed.profiles([unpacked], out=work / "profiles", figures=False)
     assert (res["t0"], res["t_end"], res["simulated"]) == (0.001, pytest.approx(0.006), 0.006)
     assert (work / "profiles" / "summary.csv").is_file()
-    # when and where the smoothed solid fraction first peaked: a logged step, inside the bed
-    assert res["logged"]["eps_max_t"] in (0.002, 0.004, 0.006)
+    # when and where the smoothed solid fraction first peaked: a logged step, in the bed
+    assert res["logged"]["eps_max_t"] in (0.0, 0.002, 0.004, 0.006)  # the start included
     x, y, z = res["logged"]["eps_max_at"]
     assert 0 < x < 0.044 and 0 < y < 0.12 and 0 < z < 0.01

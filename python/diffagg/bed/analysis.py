@@ -88,10 +88,12 @@ COST_PARTS = ("DEM", "locate+exchange", "aggregation", "interpolation", "fluid")
 
 def _largest_theta(log: str, largest: float) -> tuple[float, npt.NDArray[np.float64]]:
     """The first logged time at which the smoothed solid fraction reached ``largest`` and its
-    cell's centre (diffusionLammpsFoam's ``maxAt (x y z)``; nan where the log has none)."""
+    cell's centre (diffusionLammpsFoam's ``maxAt (x y z)``; nan where the log has none; the
+    line of a run's start at its start time)."""
     now = float("nan")
     for m in re.finditer(
-        rf"^Time = ({NUM})$|^aggregation theta: .* max ({NUM}) clipped \d+ iterations \d+"
+        rf"^(?:Time = |Create mesh for time = )({NUM})$"
+        rf"|^aggregation theta: .* max ({NUM}) clipped \d+ iterations \d+"
         rf" maxAt \(({NUM}) ({NUM}) ({NUM})\)",
         log,
         re.MULTILINE,
