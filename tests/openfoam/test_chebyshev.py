@@ -181,7 +181,8 @@ LATTICE_SCENES = {
 def test_lattice_stencil_equals_ldu_face_loop(tmp_path, scene: str, nprocs: int) -> None:
     """On box meshes (walls, a cyclic pair, 2D with empty patches; serial and each processor
     piece of a 2-way split) chebyshev steps the internal faces with the constant-coefficient
-    lattice stencil; every field equals the LDU face loop's (stencil ldu) to round-off."""
+    lattice stencil (each stage in one pass where no boundary face adds to the matrix); every
+    field equals the LDU face loop's (stencil ldu) to round-off."""
     kw = LATTICE_SCENES[scene]
     case = tmp_path / "box"
     diffagg.box_mesh(case, **kw)
@@ -197,7 +198,11 @@ def test_lattice_stencil_equals_ldu_face_loop(tmp_path, scene: str, nprocs: int)
         summary = diffagg.run_aggregate(case, nprocs=nprocs)
         out[stencil] = [diffagg.read_field(case, "0", name) for name in (ALPHA, U, F)]
         out[stencil, "used"] = summary["smoothingChoice"]["stencil"]
+        out[stencil, "fused"] = summary["smoothingChoice"]["fusedStage"]
     assert out["auto", "used"] == "lattice" and out["ldu", "used"] == "ldu"
+    # each stage in one pass where the walls add nothing: not across a cyclic or processor face
+    assert out["auto", "fused"] == (scene != "cyclic x" and nprocs == 1)
+    assert not out["ldu", "fused"]
     for lattice, ldu in zip(out["auto"], out["ldu"]):
         assert np.abs(lattice - ldu).max() <= 1e-13 * np.abs(ldu).max()
     for name, err in conservation(case, p).items():

@@ -268,7 +268,10 @@ class Bench:
         if choice.get("model") == "chebyshev":
             row.stages = int(choice.get("stages", 0))
             row.stencil = str(choice.get("stencil", ""))
-            row.note = f"chebyshev {row.stages} products, {row.stencil} stencil"
+            row.fused = bool(choice.get("fusedStage", False))
+            row.note = f"chebyshev {row.stages} products, {row.stencil} stencil" + (
+                " (each stage one pass)" if row.fused else ""
+            )
         elif choice:
             row.note = f"{choice.get('model')}: {choice.get('reason', '')}"
         self._errors(row, scene, b, all_fields, *self._read_fields(scene, all_fields))
@@ -534,12 +537,19 @@ def explicit_step_bytes_per_cell(faces_per_cell: float = HEX_FACES_PER_CELL) -> 
 
 
 def chebyshev_stage_bytes_per_cell(
-    n_fields: int, faces_per_cell: float = HEX_FACES_PER_CELL, lattice: bool = False
+    n_fields: int,
+    faces_per_cell: float = HEX_FACES_PER_CELL,
+    lattice: bool = False,
+    fused: bool = False,
 ) -> float:
     """Bytes moved per cell by one chebyshev stage of ``n_fields`` fields stepped together:
     the face addressing and coefficient once (``16 f``; none with the lattice stencil), ``r``
     once (8), and per field the face loop's values (x 8, lap 16) and the update (x, lap,
-    prev, result read and written: 64)."""
+    prev, result read and written: 64). ``fused`` (a lattice box whose walls add nothing:
+    each field's stage one pass): per field x and r read (16), prev and result read and
+    written (32)."""
+    if fused:
+        return 48.0 * n_fields
     return (0 if lattice else 16 * faces_per_cell) + 8 + 88 * n_fields
 
 

@@ -124,6 +124,7 @@ class Row:
     explicit_steps: int = 0  # explicit Euler steps, all components
     stages: int = 0  # chebyshev matrix products (each for all fields at once)
     stencil: str = ""  # chebyshev: lattice or ldu
+    fused: bool = False  # chebyshev: each stage one pass (a lattice box, walls adding nothing)
     rss_mb: float = math.nan
     err_alpha: float = math.nan
     err_momentum: float = math.nan

@@ -418,15 +418,16 @@ def default_targets(
             continue
         lattice = d.stencil == "lattice"
         faces = scenes[d.scene].faces_per_cell
-        bpc = chebyshev_stage_bytes_per_cell(7, faces, lattice)
+        bpc = chebyshev_stage_bytes_per_cell(7, faces, lattice, d.fused)
         before = 7 * chebyshev_stage_bytes_per_cell(1, faces, False)
         gbs = bpc * d.cells * d.stages / d.smooth / 1e9
+        form = "each field's stage one pass" if d.fused else "7 fields in one pass"
         out.append(
             Target(
                 "the default's smoothing phase ≥ 70 % of the STREAM-triad bandwidth (1 rank)",
-                f"{gbs:.2f} GB/s of {stream.get(1, nan):.2f} GB/s; {bpc:.0f} B/cell/stage for 7 "
-                f"fields in one pass ({d.stencil} stencil; {before:.0f} B one field after the "
-                f"other), {d.stages} stages",
+                f"{gbs:.2f} GB/s of {stream.get(1, nan):.2f} GB/s; {bpc:.0f} B/cell/stage, "
+                f"{form} ({d.stencil} stencil; {before:.0f} B with the LDU loop, one field after "
+                f"the other), {d.stages} stages",
                 gbs / stream.get(1, nan),
                 0.7,
                 True,

@@ -213,6 +213,12 @@ void Foam::smoothingModels::chebyshev::describe(dictionary& dict) const
           ? "lattice" : "ldu"
         )
     );
+    // each stage in one pass (a lattice box whose walls add nothing)
+    dict.add
+    (
+        "fusedStage",
+        returnReduce(stencil_.valid() && stencil_->closed(), andOp<bool>())
+    );
 }
 
 
@@ -244,6 +250,27 @@ void Foam::smoothingModels::chebyshev::stage
 {
     const label nf = psis.size();
     const label n = mesh_.nCells();
+    const scalar c = k ? 2 : 1;
+    const scalar d = k ? 1 : 0;
+
+    if (stencil_.valid() && stencil_->closed())
+    {
+        // A box whose walls add nothing: each field's stage in one pass,
+        // the new iterate written over T(k-1), then the two swapped
+        forAll(psis, j)
+        {
+            scalarField& x = psis[j].primitiveFieldRef();
+            stencil_->fusedStage
+            (
+                x.cdata(), prev[j].data(), result[j].data(), r.cdata(),
+                c, d, wk
+            );
+            x.swap(prev[j]);
+            psis[j].correctBoundaryConditions();
+        }
+        return;
+    }
+
     UPtrList<scalarField> lapRefs(nf);
     List<scalar*> xp(nf);
     List<scalar*> pp(nf);
@@ -266,8 +293,6 @@ void Foam::smoothingModels::chebyshev::stage
     // One field at a time: four contiguous streams the compiler vectorises
     // (cells outer, fields inner interleaved 4 nf streams; the same
     // arithmetic, so the same bits)
-    const scalar c = k ? 2 : 1;
-    const scalar d = k ? 1 : 0;
     const scalar* __restrict__ rr = r.cdata();
     for (label j = 0; j < nf; ++j)
     {
@@ -413,10 +438,14 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
         nonNegative[j] = gMin(seed) >= -1e-12*gMax(mag(seed));
         result.set(j, new scalarField(w[0]*seed));
         prev.set(j, new scalarField(seed));
-        lap.set(j, new scalarField(n, Zero));
     }
 
     buildStencil(L);
+    const bool fused = stencil_.valid() && stencil_->closed();
+    forAll(psis, j)
+    {
+        lap.set(j, new scalarField(fused ? 0 : n, Zero));
+    }
     for (label k = 0; k < K; ++k)
     {
         stage(L, psis, prev, lap, result, r, k, w[k + 1]);

@@ -22,7 +22,8 @@ Foam::latticeStencil::latticeStencil
 :
     valid_(false),
     n_(1, 1, 1),
-    c_(Zero)
+    c_(Zero),
+    closed_(false)
 {
     const label nCells = mesh.nCells();
     const labelUList& l = M.lduAddr().lowerAddr();
@@ -106,7 +107,103 @@ Foam::latticeStencil::latticeStencil
         ++count[d];
     }
     valid_ = (count == expected);
+
+    closed_ = true;
+    forAll(mesh.boundary(), patchi)
+    {
+        const scalarField& ic = M.internalCoeffs()[patchi];
+        const scalarField& bc = M.boundaryCoeffs()[patchi];
+        if
+        (
+            mesh.boundary()[patchi].coupled()
+         || (ic.size() && max(mag(ic)) != 0)
+         || (bc.size() && max(mag(bc)) != 0)
+        )
+        {
+            closed_ = false;
+        }
+    }
 }
+
+
+namespace Foam
+{
+
+// One stretch [i0, i1) of a row of fusedStage's cells: the neighbours below
+// (k - 1), south (j - 1), west (i - 1), east (i + 1), north (j + 1) and
+// above (k + 1) present or not for the whole stretch; the faces in
+// addFlux's order (below, south, west, east, north, above)
+template<bool B, bool S, bool W, bool E, bool N, bool T>
+static inline void fusedCells
+(
+    const label i0,
+    const label i1,
+    const label sy,
+    const label sz,
+    const scalar cx,
+    const scalar cy,
+    const scalar cz,
+    const scalar* __restrict__ x,
+    scalar* __restrict__ p,
+    scalar* __restrict__ y,
+    const scalar* __restrict__ r,
+    const scalar c,
+    const scalar d,
+    const scalar w
+)
+{
+    for (label a = i0; a < i1; ++a)
+    {
+        const scalar xa = x[a];
+        scalar l = 0;
+        if (B) l -= cz*(xa - x[a - sz]);
+        if (S) l -= cy*(xa - x[a - sy]);
+        if (W) l -= cx*(xa - x[a - 1]);
+        if (E) l += cx*(x[a + 1] - xa);
+        if (N) l += cy*(x[a + sy] - xa);
+        if (T) l += cz*(x[a + sz] - xa);
+        const scalar next = c*(xa + r[a]*l) - d*p[a];
+        p[a] = next;
+        y[a] += w*next;
+    }
+}
+
+
+// One row of cells (first cell row, nx cells)
+template<bool B, bool S, bool N, bool T>
+static inline void fusedRow
+(
+    const label row,
+    const label nx,
+    const label sy,
+    const label sz,
+    const scalar cx,
+    const scalar cy,
+    const scalar cz,
+    const scalar* __restrict__ x,
+    scalar* __restrict__ p,
+    scalar* __restrict__ y,
+    const scalar* __restrict__ r,
+    const scalar c,
+    const scalar d,
+    const scalar w
+)
+{
+    if (nx == 1)
+    {
+        fusedCells<B, S, false, false, N, T>
+            (row, row + 1, sy, sz, cx, cy, cz, x, p, y, r, c, d, w);
+        return;
+    }
+    fusedCells<B, S, false, true, N, T>
+        (row, row + 1, sy, sz, cx, cy, cz, x, p, y, r, c, d, w);
+    fusedCells<B, S, true, true, N, T>
+        (row + 1, row + nx - 1, sy, sz, cx, cy, cz, x, p, y, r, c, d, w);
+    fusedCells<B, S, true, false, N, T>
+        (row + nx - 1, row + nx, sy, sz, cx, cy, cz, x, p, y, r, c, d, w);
+}
+
+} // End namespace Foam
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
@@ -165,6 +262,64 @@ void Foam::latticeStencil::addFlux
                     }
                 }
             }
+        }
+    }
+}
+
+
+void Foam::latticeStencil::fusedStage
+(
+    const scalar* x,
+    scalar* p,
+    scalar* y,
+    const scalar* r,
+    const scalar c,
+    const scalar d,
+    const scalar w
+) const
+{
+    const label nx = n_.x();
+    const label ny = n_.y();
+    const label nz = n_.z();
+    const label sy = nx;
+    const label sz = nx*ny;
+    const scalar cx = c_.x();
+    const scalar cy = c_.y();
+    const scalar cz = c_.z();
+
+    for (label k = 0; k < nz; ++k)
+    {
+        const bool B = k > 0;
+        const bool T = k < nz - 1;
+        for (label j = 0; j < ny; ++j)
+        {
+            const bool S = j > 0;
+            const bool N = j < ny - 1;
+            const label row = sy*j + sz*k;
+            #define fusedRowCall(b, s, n, t)                                  \
+                fusedRow<b, s, n, t>                                          \
+                (row, nx, sy, sz, cx, cy, cz, x, p, y, r, c, d, w)
+            const int which = (B << 3) | (S << 2) | (N << 1) | T;
+            switch (which)
+            {
+                case 0: fusedRowCall(false, false, false, false); break;
+                case 1: fusedRowCall(false, false, false, true); break;
+                case 2: fusedRowCall(false, false, true, false); break;
+                case 3: fusedRowCall(false, false, true, true); break;
+                case 4: fusedRowCall(false, true, false, false); break;
+                case 5: fusedRowCall(false, true, false, true); break;
+                case 6: fusedRowCall(false, true, true, false); break;
+                case 7: fusedRowCall(false, true, true, true); break;
+                case 8: fusedRowCall(true, false, false, false); break;
+                case 9: fusedRowCall(true, false, false, true); break;
+                case 10: fusedRowCall(true, false, true, false); break;
+                case 11: fusedRowCall(true, false, true, true); break;
+                case 12: fusedRowCall(true, true, false, false); break;
+                case 13: fusedRowCall(true, true, false, true); break;
+                case 14: fusedRowCall(true, true, true, false); break;
+                default: fusedRowCall(true, true, true, true); break;
+            }
+            #undef fusedRowCall
         }
     }
 }

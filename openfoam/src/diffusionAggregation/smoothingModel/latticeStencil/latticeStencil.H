@@ -62,6 +62,10 @@ class latticeStencil
         //- Face coefficient per direction
         vector c_;
 
+        //- True if no boundary face adds to the matrix (no coupled patch,
+        //  every patch coefficient zero: a box with zero-flux walls)
+        bool closed_;
+
 
 public:
 
@@ -85,6 +89,10 @@ public:
         //- Cells per direction
         const labelVector& n() const { return n_; }
 
+        //- True if the boundary adds nothing: the stencil is the whole
+        //  matrix, and fusedStage applies
+        bool closed() const { return valid_ && closed_; }
+
         //- For every field j: y_j += scale*(sum over internal faces of
         //  coefficient*(difference)), in flux form (the sum is zero)
         void addFlux
@@ -92,6 +100,23 @@ public:
             const List<const scalar*>& x,
             const List<scalar*>& y,
             const scalar scale
+        ) const;
+
+        //- One Chebyshev stage of one field on a closed box, in one pass:
+        //  next = c (x + r L x) - d p, then p = next and y += w next, with
+        //  L x each cell's sum in addFlux's order (the same bits as addFlux
+        //  into a zeroed array and the update after it).  x is only read:
+        //  the caller swaps x and p.  Reads x, r and p and writes p and y
+        //  once a cell: half the memory traffic of addFlux and the update
+        void fusedStage
+        (
+            const scalar* x,
+            scalar* p,
+            scalar* y,
+            const scalar* r,
+            const scalar c,
+            const scalar d,
+            const scalar w
         ) const;
 };
 
