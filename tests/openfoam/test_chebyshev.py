@@ -209,11 +209,27 @@ def test_lattice_stencil_equals_ldu_face_loop(tmp_path, scene: str, nprocs: int)
         assert err <= 1e-12, name
 
 
-def test_lattice_stencil_not_used_on_tets(tmp_path) -> None:
-    """A tet mesh is no lattice: the LDU face loop, named in the summary."""
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_tets_run_on_the_rows_where_the_boundary_adds_nothing(tmp_path, nprocs: int) -> None:
+    """A tet mesh is no lattice. Serial, with walls only, the stages run on the matrix's rows,
+    the fields interleaved, one pass a stage (summary: stencil rows, fusedStage): every field
+    bit for bit the LDU face loop's (stencil ldu). On 2 ranks (processor patches) the LDU
+    face loop itself."""
     case = tmp_path / "tet"
     diffagg.tet_mesh(case, lengths=(0.01, 0.01, 0.01), cell_size=0.002)
     p = random_particles(50, 0.002, 0.008, DP, seed=3)
-    diffagg.write_cloud(case, p["positions"], p["diameters"])
-    _, summary = _run(case, bandwidth=3)
-    assert summary["smoothingChoice"]["stencil"] == "ldu"
+    diffagg.write_cloud(case, **p)
+    out = {}
+    for stencil in ("auto", "ldu"):
+        diffagg.write_aggregate_dict(case, bandwidth=3, smoothing="chebyshev",
+                                     chebyshevCoeffs={"stencil": stencil})  # fmt: skip
+        summary = diffagg.run_aggregate(case, nprocs=nprocs)
+        out[stencil] = [diffagg.read_field(case, "0", name) for name in (ALPHA, U, F)]
+        choice = summary["smoothingChoice"]
+        out[stencil, "used"] = (choice["stencil"], choice["fusedStage"])
+    assert out["auto", "used"] == (("rows", True) if nprocs == 1 else ("ldu", False))
+    assert out["ldu", "used"] == ("ldu", False)
+    for rows, ldu in zip(out["auto"], out["ldu"]):
+        assert np.array_equal(rows, ldu)
+    for name, err in conservation(case, p).items():
+        assert err <= 1e-12, name

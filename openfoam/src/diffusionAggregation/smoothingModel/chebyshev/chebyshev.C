@@ -41,6 +41,7 @@ Foam::smoothingModels::chebyshev::chebyshev
     limit_(coeffs_.getOrDefault<bool>("limit", true)),
     useLattice_(true),
     stencil_(),
+    rows_(),
     nStagesUsed_(0),
     aUsed_(0),
     limited_(0)
@@ -187,6 +188,7 @@ void Foam::smoothingModels::chebyshev::clearCache() const
 {
     smoothingModel::clearCache();
     stencil_.clear();
+    rows_.clear();
 }
 
 
@@ -210,15 +212,23 @@ void Foam::smoothingModels::chebyshev::describe(dictionary& dict) const
         word
         (
             returnReduce(stencil_.valid() && stencil_->valid(), andOp<bool>())
-          ? "lattice" : "ldu"
+          ? "lattice"
+          : returnReduce(rows_.valid() && rows_->closed(), andOp<bool>())
+          ? "rows" : "ldu"
         )
     );
-    // each stage in one pass (a lattice box whose walls add nothing)
-    dict.add
-    (
-        "fusedStage",
-        returnReduce(stencil_.valid() && stencil_->closed(), andOp<bool>())
-    );
+    // each stage in one pass (a lattice box or the rows, no boundary face
+    // adding to the matrix)
+    dict.add("fusedStage", fused());
+}
+
+
+bool Foam::smoothingModels::chebyshev::fused() const
+{
+    const bool here =
+        (stencil_.valid() && stencil_->closed())
+     || (rows_.valid() && rows_->closed());
+    return returnReduce(here, andOp<bool>());
 }
 
 
@@ -232,6 +242,10 @@ void Foam::smoothingModels::chebyshev::buildStencil
     if (useLattice_ && !stencil_.valid())
     {
         stencil_.reset(new latticeStencil(mesh_, L));
+        if (!stencil_->valid())
+        {
+            rows_.reset(new rowStencil(mesh_, L));
+        }
     }
 }
 
@@ -253,6 +267,27 @@ void Foam::smoothingModels::chebyshev::stage
     const scalar c = k ? 2 : 1;
     const scalar d = k ? 1 : 0;
 
+    if (rows_.valid() && rows_->closed())
+    {
+        // Any mesh whose boundary adds nothing: every field in one pass
+        // over the rows, the new iterates over T(k-1), then swapped
+        List<const scalar*> x(nf);
+        List<scalar*> p(nf);
+        List<scalar*> y(nf);
+        forAll(psis, j)
+        {
+            x[j] = psis[j].primitiveField().cdata();
+            p[j] = prev[j].data();
+            y[j] = result[j].data();
+        }
+        rows_->fusedStage(x, p, y, r.cdata(), c, d, wk);
+        forAll(psis, j)
+        {
+            psis[j].primitiveFieldRef().swap(prev[j]);
+            psis[j].correctBoundaryConditions();
+        }
+        return;
+    }
     if (stencil_.valid() && stencil_->closed())
     {
         // A box whose walls add nothing: each field's stage in one pass,
@@ -366,6 +401,27 @@ Foam::scalar Foam::smoothingModels::chebyshev::stageSeconds
     buildStencil(L);
     const scalarField r(mesh_.nCells(), scalar(1e-30));
 
+    if (rows_.valid() && rows_->closed() && nf <= 64)
+    {
+        // The stage smoothRows runs: the fields interleaved
+        const label n = mesh_.nCells();
+        scalarField x(n*nf), p(n*nf), y(n*nf, Zero);
+        forAll(psis, j)
+        {
+            for (label i = 0; i < n; ++i)
+            {
+                x[i*nf + j] = psis[j].primitiveField()[i];
+            }
+        }
+        p = x;
+        clockTime clock;
+        rows_->fusedStageInterleaved
+        (
+            nf, x.cdata(), p.data(), y.data(), r.cdata(), 2, 1, 0.5
+        );
+        return returnReduce(scalar(clock.elapsedTime()), maxOp<scalar>());
+    }
+
     clockTime clock;
     stage(L, copyRefs, prev, lap, result, r, 1, 0.5);
     return returnReduce(scalar(clock.elapsedTime()), maxOp<scalar>());
@@ -426,6 +482,11 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
     // one face loop and one cell loop per stage.
     const label n = mesh_.nCells();
     const scalarField r((2/lambdaMax)/mesh_.V().field());
+    buildStencil(L);
+    if (rows_.valid() && rows_->closed() && nf <= 64)
+    {
+        return smoothRows(psis, w, r);
+    }
     PtrList<scalarField> result(nf);
     PtrList<scalarField> prev(nf);
     PtrList<scalarField> lap(nf);
@@ -440,11 +501,12 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
         prev.set(j, new scalarField(seed));
     }
 
-    buildStencil(L);
-    const bool fused = stencil_.valid() && stencil_->closed();
+    const bool onePass =
+        (stencil_.valid() && stencil_->closed())
+     || (rows_.valid() && rows_->closed());
     forAll(psis, j)
     {
-        lap.set(j, new scalarField(fused ? 0 : n, Zero));
+        lap.set(j, new scalarField(onePass ? 0 : n, Zero));
     }
     for (label k = 0; k < K; ++k)
     {
@@ -464,6 +526,64 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
     }
 
     return noSolves;
+}
+
+
+Foam::labelList Foam::smoothingModels::chebyshev::smoothRows
+(
+    UPtrList<volScalarField>& psis,
+    const scalarList& w,
+    const scalarField& r
+) const
+{
+    // As smoothAll, on the rows of a mesh whose boundary adds nothing: the
+    // fields interleaved (cell i's field j at i*nf + j) for the K stages,
+    // no boundary values needed between them; the same arithmetic per
+    // field as the LDU face loop, so the same bits
+    const label nf = psis.size();
+    const label n = mesh_.nCells();
+    const label K = w.size() - 1;
+    scalarField x(n*nf);
+    boolList nonNegative(nf);
+    forAll(psis, j)
+    {
+        const scalarField& seed = psis[j].primitiveField();
+        nonNegative[j] = gMin(seed) >= -1e-12*gMax(mag(seed));
+        for (label i = 0; i < n; ++i)
+        {
+            x[i*nf + j] = seed[i];
+        }
+    }
+    scalarField prev(x);
+    scalarField result(w[0]*x);
+    for (label k = 0; k < K; ++k)
+    {
+        rows_->fusedStageInterleaved
+        (
+            nf, x.cdata(), prev.data(), result.data(), r.cdata(),
+            k ? 2 : 1, k ? 1 : 0, w[k + 1]
+        );
+        x.swap(prev);
+    }
+    x.clear();
+    prev.clear();
+
+    forAll(psis, j)
+    {
+        scalarField& u = psis[j].primitiveFieldRef();
+        for (label i = 0; i < n; ++i)
+        {
+            u[i] = result[i*nf + j];
+        }
+        const scalar moved =
+            (limit_ && nonNegative[j]) ? limitPositive(psis[j]) : 0;
+        if (j == 0)
+        {
+            limited_ = moved;
+        }
+        psis[j].correctBoundaryConditions();
+    }
+    return labelList(nf, Zero);
 }
 
 

@@ -94,6 +94,7 @@ SourceFiles
 #define smoothingModels_chebyshev_H
 
 #include "smoothingModel.H"
+#include "rowStencil.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -127,6 +128,21 @@ class chebyshev
 
         //- The lattice stencil of the cached matrix (null: not built yet)
         mutable autoPtr<latticeStencil> stencil_;
+
+        //- Off a lattice, the matrix's rows (null: not built, or a lattice)
+        mutable autoPtr<rowStencil> rows_;
+
+        //- smoothAll on the rows (rows_ closed): the fields interleaved
+        labelList smoothRows
+        (
+            UPtrList<volScalarField>& psis,
+            const scalarList& w,
+            const scalarField& r
+        ) const;
+
+        //- The stencil each stage runs on (collective): a fused lattice
+        //  or rows stage where one applies on every rank
+        bool fused() const;
 
         //- Matrix products of the last smooth() (0 before the first)
         mutable label nStagesUsed_;
