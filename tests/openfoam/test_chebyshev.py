@@ -181,8 +181,8 @@ LATTICE_SCENES = {
 def test_lattice_stencil_equals_ldu_face_loop(tmp_path, scene: str, nprocs: int) -> None:
     """On box meshes (walls, a cyclic pair, 2D with empty patches; serial and each processor
     piece of a 2-way split) chebyshev steps the internal faces with the constant-coefficient
-    lattice stencil (each stage in one pass where no boundary face adds to the matrix); every
-    field equals the LDU face loop's (stencil ldu) to round-off."""
+    lattice stencil, each stage in one pass (the cells of coupled faces corrected after it);
+    every field equals the LDU face loop's (stencil ldu) to round-off."""
     kw = LATTICE_SCENES[scene]
     case = tmp_path / "box"
     diffagg.box_mesh(case, **kw)
@@ -200,9 +200,8 @@ def test_lattice_stencil_equals_ldu_face_loop(tmp_path, scene: str, nprocs: int)
         out[stencil, "used"] = summary["smoothingChoice"]["stencil"]
         out[stencil, "fused"] = summary["smoothingChoice"]["fusedStage"]
     assert out["auto", "used"] == "lattice" and out["ldu", "used"] == "ldu"
-    # each stage in one pass where the walls add nothing: not across a cyclic or processor face
-    assert out["auto", "fused"] == (scene != "cyclic x" and nprocs == 1)
-    assert not out["ldu", "fused"]
+    # each stage in one pass (across a cyclic or processor face, its cells corrected after it)
+    assert out["auto", "fused"] and not out["ldu", "fused"]
     for lattice, ldu in zip(out["auto"], out["ldu"]):
         assert np.abs(lattice - ldu).max() <= 1e-13 * np.abs(ldu).max()
     for name, err in conservation(case, p).items():

@@ -217,7 +217,7 @@ void Foam::smoothingModels::chebyshev::describe(dictionary& dict) const
           ? "rows" : "ldu"
         )
     );
-    // each stage in one pass (a lattice box or the rows, no boundary face
+    // each stage in one pass (a lattice box; or the rows, no boundary face
     // adding to the matrix)
     dict.add("fusedStage", fused());
 }
@@ -226,7 +226,7 @@ void Foam::smoothingModels::chebyshev::describe(dictionary& dict) const
 bool Foam::smoothingModels::chebyshev::fused() const
 {
     const bool here =
-        (stencil_.valid() && stencil_->closed())
+        (stencil_.valid() && stencil_->valid())
      || (rows_.valid() && rows_->closed());
     return returnReduce(here, andOp<bool>());
 }
@@ -288,18 +288,46 @@ void Foam::smoothingModels::chebyshev::stage
         }
         return;
     }
-    if (stencil_.valid() && stencil_->closed())
+    if (stencil_.valid() && stencil_->valid())
     {
-        // A box whose walls add nothing: each field's stage in one pass,
-        // the new iterate written over T(k-1), then the two swapped
+        // A box: each field's stage in one pass, the new iterate written
+        // over T(k-1), then the two swapped.  Where the boundary adds to
+        // the matrix (processor, cyclic patches) its terms l_b are summed
+        // from the stage's x first and the boundary cells corrected after
+        // the pass, next += c r l_b (the same result to round-off; a box
+        // whose walls add nothing: the same bits as the flux form)
+        const bool closed = stencil_->closed();
         forAll(psis, j)
         {
             scalarField& x = psis[j].primitiveFieldRef();
+            if (!closed)
+            {
+                addBoundaryTerms(L, psis[j], lap[j]);
+            }
             stencil_->fusedStage
             (
                 x.cdata(), prev[j].data(), result[j].data(), r.cdata(),
                 c, d, wk
             );
+            if (!closed)
+            {
+                scalarField& lb = lap[j];
+                scalarField& next = prev[j];
+                scalarField& y = result[j];
+                forAll(mesh_.boundary(), patchi)
+                {
+                    for (const label i : mesh_.boundary()[patchi].faceCells())
+                    {
+                        if (lb[i] != 0)
+                        {
+                            const scalar delta = c*r[i]*lb[i];
+                            next[i] += delta;
+                            y[i] += wk*delta;
+                            lb[i] = 0;
+                        }
+                    }
+                }
+            }
             x.swap(prev[j]);
             psis[j].correctBoundaryConditions();
         }

@@ -317,6 +317,23 @@ void Foam::smoothingModel::addFluxForm
         }
     }
 
+    addBoundaryTerms(M, psis, y, scale);
+}
+
+
+void Foam::smoothingModel::addBoundaryTerms
+(
+    const fvScalarMatrix& M,
+    const UPtrList<volScalarField>& psis,
+    const List<scalar*>& y,
+    const scalar scale
+) const
+{
+    List<const scalar*> x(psis.size());
+    forAll(psis, j)
+    {
+        x[j] = psis[j].primitiveField().cdata();
+    }
     forAll(mesh_.boundary(), patchi)
     {
         const labelUList& fc = mesh_.boundary()[patchi].faceCells();
@@ -600,6 +617,19 @@ Foam::scalar Foam::smoothingModel::gershgorinBound
     }
     lambdaMax_ = min(plain, gMax(row));
     return lambdaMax_;
+}
+
+
+void Foam::smoothingModel::addBoundaryTerms
+(
+    const fvScalarMatrix& M,
+    const volScalarField& psi,
+    scalarField& y
+) const
+{
+    UPtrList<volScalarField> psis(1);
+    psis.set(0, const_cast<volScalarField*>(&psi));
+    addBoundaryTerms(M, psis, List<scalar*>(1, y.data()), 1);
 }
 
 

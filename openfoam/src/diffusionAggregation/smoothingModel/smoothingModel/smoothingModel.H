@@ -177,6 +177,26 @@ protected:
             const latticeStencil* stencil = nullptr
         ) const;
 
+        //- Add scale*(the boundary faces' part of M psi) for each field:
+        //  coupled patches ic x - bc x_neighbour (their boundary values up
+        //  to date), others ic x - bc (what addFluxForm adds after the
+        //  internal faces)
+        void addBoundaryTerms
+        (
+            const fvScalarMatrix& M,
+            const UPtrList<volScalarField>& psis,
+            const List<scalar*>& y,
+            const scalar scale
+        ) const;
+
+        //- The same for one field, scale 1
+        void addBoundaryTerms
+        (
+            const fvScalarMatrix& M,
+            const volScalarField& psi,
+            scalarField& y
+        ) const;
+
         //- True if the Laplacian scheme has no explicit (non-orthogonal)
         //  correction, so its matrix does not depend on the field
         bool matrixIsLinear() const;
