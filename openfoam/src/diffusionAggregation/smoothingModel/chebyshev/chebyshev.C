@@ -267,27 +267,6 @@ void Foam::smoothingModels::chebyshev::stage
     const scalar c = k ? 2 : 1;
     const scalar d = k ? 1 : 0;
 
-    if (rows_.valid() && rows_->closed())
-    {
-        // Any mesh whose boundary adds nothing: every field in one pass
-        // over the rows, the new iterates over T(k-1), then swapped
-        List<const scalar*> x(nf);
-        List<scalar*> p(nf);
-        List<scalar*> y(nf);
-        forAll(psis, j)
-        {
-            x[j] = psis[j].primitiveField().cdata();
-            p[j] = prev[j].data();
-            y[j] = result[j].data();
-        }
-        rows_->fusedStage(x, p, y, r.cdata(), c, d, wk);
-        forAll(psis, j)
-        {
-            psis[j].primitiveFieldRef().swap(prev[j]);
-            psis[j].correctBoundaryConditions();
-        }
-        return;
-    }
     if (stencil_.valid() && stencil_->valid())
     {
         // A box: each field's stage in one pass, the new iterate written

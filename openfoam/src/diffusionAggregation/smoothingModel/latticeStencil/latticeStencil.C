@@ -12,6 +12,28 @@ License
 
 #include "latticeStencil.H"
 
+// * * * * * * * * * * * * * * * Global Functions  * * * * * * * * * * * * * //
+
+bool Foam::boundaryAddsNothing(const fvMesh& mesh, const fvScalarMatrix& M)
+{
+    forAll(mesh.boundary(), patchi)
+    {
+        const scalarField& ic = M.internalCoeffs()[patchi];
+        const scalarField& bc = M.boundaryCoeffs()[patchi];
+        if
+        (
+            mesh.boundary()[patchi].coupled()
+         || (ic.size() && max(mag(ic)) != 0)
+         || (bc.size() && max(mag(bc)) != 0)
+        )
+        {
+            return false;
+        }
+    }
+    return true;
+}
+
+
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
 Foam::latticeStencil::latticeStencil
@@ -108,21 +130,7 @@ Foam::latticeStencil::latticeStencil
     }
     valid_ = (count == expected);
 
-    closed_ = true;
-    forAll(mesh.boundary(), patchi)
-    {
-        const scalarField& ic = M.internalCoeffs()[patchi];
-        const scalarField& bc = M.boundaryCoeffs()[patchi];
-        if
-        (
-            mesh.boundary()[patchi].coupled()
-         || (ic.size() && max(mag(ic)) != 0)
-         || (bc.size() && max(mag(bc)) != 0)
-        )
-        {
-            closed_ = false;
-        }
-    }
+    closed_ = boundaryAddsNothing(mesh, M);
 }
 
 

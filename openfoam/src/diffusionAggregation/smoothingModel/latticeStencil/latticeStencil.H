@@ -45,6 +45,12 @@ SourceFiles
 namespace Foam
 {
 
+//- True if no boundary face of mesh adds to the Laplacian matrix M: no
+//  coupled patch, every patch coefficient zero (walls with zero flux, empty
+//  patches)
+bool boundaryAddsNothing(const fvMesh& mesh, const fvScalarMatrix& M);
+
+
 /*---------------------------------------------------------------------------*\
                        Class latticeStencil Declaration
 \*---------------------------------------------------------------------------*/

@@ -11,6 +11,7 @@ License
 \*---------------------------------------------------------------------------*/
 
 #include "rowStencil.H"
+#include "latticeStencil.H"
 
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
@@ -20,22 +21,8 @@ Foam::rowStencil::rowStencil
     const fvScalarMatrix& M
 )
 :
-    closed_(true)
+    closed_(boundaryAddsNothing(mesh, M))
 {
-    forAll(mesh.boundary(), patchi)
-    {
-        const scalarField& ic = M.internalCoeffs()[patchi];
-        const scalarField& bc = M.boundaryCoeffs()[patchi];
-        if
-        (
-            mesh.boundary()[patchi].coupled()
-         || (ic.size() && max(mag(ic)) != 0)
-         || (bc.size() && max(mag(bc)) != 0)
-        )
-        {
-            closed_ = false;
-        }
-    }
     if (!closed_)
     {
         return;
@@ -163,65 +150,6 @@ void Foam::rowStencil::fusedStageInterleaved
             stageFor(0);
     }
     #undef stageFor
-}
-
-
-void Foam::rowStencil::fusedStage
-(
-    const List<const scalar*>& x,
-    const List<scalar*>& p,
-    const List<scalar*>& y,
-    const scalar* r,
-    const scalar c,
-    const scalar d,
-    const scalar w
-) const
-{
-    // The fields in groups of up to 8, each row read once per group
-    const label nf = x.size();
-    const label nCells = start_.size() - 1;
-    const label* __restrict__ start = start_.cdata();
-    const label* __restrict__ nbr = neighbour_.cdata();
-    const scalar* __restrict__ coeff = coeff_.cdata();
-    for (label j0 = 0; j0 < nf; j0 += 8)
-    {
-        const label m = min(label(8), nf - j0);
-        const scalar* xs[8];
-        scalar* ps[8];
-        scalar* ys[8];
-        for (label j = 0; j < m; ++j)
-        {
-            xs[j] = x[j0 + j];
-            ps[j] = p[j0 + j];
-            ys[j] = y[j0 + j];
-        }
-        for (label i = 0; i < nCells; ++i)
-        {
-            scalar l[8];
-            scalar xi[8];
-            for (label j = 0; j < m; ++j)
-            {
-                l[j] = 0;
-                xi[j] = xs[j][i];
-            }
-            for (label k = start[i]; k < start[i + 1]; ++k)
-            {
-                const label b = nbr[k];
-                const scalar cf = coeff[k];
-                for (label j = 0; j < m; ++j)
-                {
-                    l[j] += cf*(xs[j][b] - xi[j]);
-                }
-            }
-            const scalar ri = r[i];
-            for (label j = 0; j < m; ++j)
-            {
-                const scalar next = c*(xi[j] + ri*l[j]) - d*ps[j][i];
-                ps[j][i] = next;
-                ys[j][i] += w*next;
-            }
-        }
-    }
 }
 
 

@@ -15,10 +15,10 @@ Description
     The internal-face part of a Laplacian matrix on any mesh as rows: each
     cell's face neighbours and their coefficients (compressed rows, built
     once from the LDU addressing), for a Chebyshev stage of several fields
-    in one pass over the cells -- each row read once for all the fields,
-    each field's values read and written once a cell -- where the LDU face
-    loop reads the addressing and scatters into a work array, then an
-    update loop reads it back.
+    stored interleaved in one pass over the cells -- each row read once for
+    all the fields, a neighbour's values in one cache line, each value read
+    and written once a cell -- where the LDU face loop reads the addressing
+    and scatters into a work array, then an update loop reads it back.
     Only where no boundary face adds to the matrix (closed(): no coupled
     patch, every patch coefficient zero -- walls and empty patches of a
     serial run); elsewhere the caller keeps the LDU face loop.
@@ -76,7 +76,8 @@ public:
 
     // Member Functions
 
-        //- True if no boundary face adds to the matrix: fusedStage applies
+        //- True if no boundary face adds to the matrix: fusedStageInterleaved
+        //  applies
         bool closed() const { return closed_; }
 
         //- Memory held [bytes]
@@ -96,21 +97,6 @@ public:
             const scalar* x,
             scalar* p,
             scalar* y,
-            const scalar* r,
-            const scalar c,
-            const scalar d,
-            const scalar w
-        ) const;
-
-        //- One Chebyshev stage of the fields x[j], in one pass:
-        //  next = c (x + r L x) - d p, p = next, y += w next (L x each
-        //  row's sum of coeff*(x_neighbour - x)).  x is only read: the
-        //  caller swaps x and p
-        void fusedStage
-        (
-            const List<const scalar*>& x,
-            const List<scalar*>& p,
-            const List<scalar*>& y,
             const scalar* r,
             const scalar c,
             const scalar d,
