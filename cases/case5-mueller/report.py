@@ -147,7 +147,7 @@ def report(results: Path) -> str:
         "simulated time (on the shared 2-core machine). ε_s max: the largest smoothed solid",
         "fraction of the logged steps (DPMFoam's packing limit alphaMax 0.63 clips the fluid's",
         "at 0.63), first reached at t in the cell centred x across the width and y above the",
-        "bottom (nan: a run logged before the solver said where).",
+        "bottom (x, y nan: a run logged before the solver said where).",
         "",
         *_summary_table(summary),
         "",
@@ -177,6 +177,31 @@ def report(results: Path) -> str:
             lines.append(
                 f"- Δx = {dx1:g} d_p ({p1['window']:.3g} s) vs {dx2:g} d_p "
                 f"({p2['window']:.3g} s): {_compare(p1, p2, q)}"
+            )
+        lines.append("")
+    # PCM against diffusion on one mesh (same U0)
+    lines += [
+        "## PCM against diffusion on the same mesh",
+        "",
+        "Per mesh and inflow, PCM's profile against each diffusion run's, as between meshes",
+        "(the difference against its band, the criteria as above).",
+        "",
+    ]
+    pairs: dict[tuple, dict] = defaultdict(dict)
+    for (run, q, y), p in profiles.items():
+        pairs[(round(p["dx"], 3), p["U0"], q, y)][run] = p
+    for key in sorted(pairs):
+        dx, U0, q, y = key
+        pcm = [(r, p) for r, p in pairs[key].items() if p["method"] == "pcm"]
+        diff = [(r, p) for r, p in pairs[key].items() if p["method"] != "pcm"]
+        if not pcm or not diff:
+            continue
+        lines.append(f"**Δx = {dx:g} d_p, U0 = {U0:g} m/s, {q} at y = {1e3 * y:.1f} mm**")
+        lines.append("")
+        for (r1, p1), (r2, p2) in itertools.product(pcm, diff):
+            lines.append(
+                f"- {r1} ({p1['window']:.3g} s) vs {r2} ({p2['window']:.3g} s): "
+                f"{_compare(p1, p2, q)}"
             )
         lines.append("")
     figures = [

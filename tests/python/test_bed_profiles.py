@@ -21,7 +21,7 @@ from diffagg import bed
 from diffagg._cloud import read_cloud, write_cloud
 from diffagg._exceptions import ReadError
 from diffagg._foamio import write_field_list, write_vol_field
-from diffagg.bed import analysis, averaged, written
+from diffagg.bed import analysis, averaged, keep, written
 from diffagg.bed.averaged import SUMMARY_COLUMNS
 from diffagg.cli import main as cli_main
 
@@ -417,7 +417,7 @@ def test_the_kept_summary_of_dropped_times_gives_the_same_profiles(
     run = make_run(tmp_path / "runs", "fine")
     monkeypatch.chdir(tmp_path)
     assert cli_main(["profiles", "runs/fine", "--out", "whole"]) == 0
-    assert written.main(["runs/fine"]) == 0
+    assert keep.main(["runs/fine"]) == 0
     folders = sorted((d for d in run.glob("*/alpha.airMean")), key=lambda f: float(f.parent.name))
     folders = [f.parent for f in folders]
     for d in folders[:-1]:  # all written times with means but the latest

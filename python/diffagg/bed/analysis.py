@@ -88,20 +88,21 @@ COST_PARTS = ("DEM", "locate+exchange", "aggregation", "interpolation", "fluid")
 
 def _largest_theta(log: str, largest: float) -> tuple[float, npt.NDArray[np.float64]]:
     """The first logged time at which the smoothed solid fraction reached ``largest`` and its
-    cell's centre (diffusionLammpsFoam's ``maxAt (x y z)``; nan where the log has none; the
-    line of a run's start at its start time)."""
+    cell's centre (diffusionLammpsFoam's ``maxAt (x y z)``; nan where the log has no maxAt;
+    the line of a run's start at its start time)."""
     now = float("nan")
     for m in re.finditer(
         rf"^(?:Time = |Create mesh for time = )({NUM})$"
         rf"|^aggregation theta: .* max ({NUM}) clipped \d+ iterations \d+"
-        rf" maxAt \(({NUM}) ({NUM}) ({NUM})\)",
+        rf"(?: maxAt \(({NUM}) ({NUM}) ({NUM})\))?$",
         log,
         re.MULTILINE,
     ):
         if m[1] is not None:
             now = float(m[1])
         elif float(m[2]) >= largest:
-            return now, np.array([float(m[3]), float(m[4]), float(m[5])])
+            where = [float(m[k]) if m[k] is not None else np.nan for k in (3, 4, 5)]
+            return now, np.array(where)
     return float("nan"), np.full(3, np.nan)
 
 

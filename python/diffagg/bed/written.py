@@ -8,7 +8,7 @@ the share above it. On the finest mesh of a bubbling bed the means are megabytes
 the cloud another, so a run carried from machine to machine (Case 5's ``./checkpoint``) keeps
 of its earlier times only this summary, ``<time>/bedTime.npz`` (kilobytes), made by::
 
-    python3 -m diffagg.bed.written RUN...
+    python3 -m diffagg.bed.keep RUN...
 
 :func:`time_columns` and :func:`kept_rows` read a time's fields where they are and the summary
 where they are not: the profiles are the same either way (the columns are stored in full
@@ -17,15 +17,13 @@ precision).
 
 from __future__ import annotations
 
-import argparse
 import io
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-from .._exceptions import DiffaggError, PathLike, ReadError
+from .._exceptions import PathLike, ReadError
 from .._foamio import _atomic_write, read_vol_field
 from .analysis import _per_time
 from .case import Bed, particles, pressure_drop, read_bed, times, x_cloud_name
@@ -121,28 +119,3 @@ def keep(run: PathLike, solid: str | None = None) -> list[Path]:
         _atomic_write(d / KEPT, [buffer.getvalue()])
         written.append(d / KEPT)
     return written
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(
-        prog="python3 -m diffagg.bed.written",
-        description=(
-            f"Keep what diffagg profiles reads of each written time of bed runs in "
-            f"<time>/{KEPT}, so that the time's fields and particles can be dropped."
-        ),
-    )
-    ap.add_argument("runs", nargs="+", type=Path, help="the run folders")
-    ap.add_argument("--solid", help="the x cloud's name (default: lammpsCouplingDict's cloud)")
-    a = ap.parse_args(argv)
-    try:
-        for run in a.runs:
-            n = len(keep(run, a.solid))
-            print(f"{run}: {n} written times kept in <time>/{KEPT}")
-    except DiffaggError as exc:
-        print(f"diffagg.bed.written: {exc}", file=sys.stderr)
-        return 1
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
