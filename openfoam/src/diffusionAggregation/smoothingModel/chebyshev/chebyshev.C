@@ -223,6 +223,12 @@ void Foam::smoothingModels::chebyshev::describe(dictionary& dict) const
 }
 
 
+bool Foam::smoothingModels::chebyshev::onRows(const label nf) const
+{
+    return rows_.valid() && rows_->closed() && nf <= 64;
+}
+
+
 bool Foam::smoothingModels::chebyshev::fused() const
 {
     const bool here =
@@ -408,19 +414,12 @@ Foam::scalar Foam::smoothingModels::chebyshev::stageSeconds
     buildStencil(L);
     const scalarField r(mesh_.nCells(), scalar(1e-30));
 
-    if (rows_.valid() && rows_->closed() && nf <= 64)
+    if (onRows(nf))
     {
         // The stage smoothRows runs: the fields interleaved
-        const label n = mesh_.nCells();
-        scalarField x(n*nf), p(n*nf), y(n*nf, Zero);
-        forAll(psis, j)
-        {
-            for (label i = 0; i < n; ++i)
-            {
-                x[i*nf + j] = psis[j].primitiveField()[i];
-            }
-        }
-        p = x;
+        const scalarField x(interleaved(psis));
+        scalarField p(x);
+        scalarField y(x.size(), Zero);
         clockTime clock;
         rows_->fusedStageInterleaved
         (
@@ -490,7 +489,7 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
     const label n = mesh_.nCells();
     const scalarField r((2/lambdaMax)/mesh_.V().field());
     buildStencil(L);
-    if (rows_.valid() && rows_->closed() && nf <= 64)
+    if (onRows(nf))
     {
         return smoothRows(psis, w, r);
     }
@@ -508,9 +507,8 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
         prev.set(j, new scalarField(seed));
     }
 
-    const bool onePass =
-        (stencil_.valid() && stencil_->closed())
-     || (rows_.valid() && rows_->closed());
+    // A closed lattice's one-pass stage needs no work array
+    const bool onePass = stencil_.valid() && stencil_->closed();
     forAll(psis, j)
     {
         lap.set(j, new scalarField(onePass ? 0 : n, Zero));
@@ -523,13 +521,7 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
     forAll(psis, j)
     {
         psis[j].primitiveFieldRef() = result[j];
-        const scalar moved =
-            (limit_ && nonNegative[j]) ? limitPositive(psis[j]) : 0;
-        if (j == 0)
-        {
-            limited_ = moved;
-        }
-        psis[j].correctBoundaryConditions();
+        finishField(psis[j], nonNegative[j], j);
     }
 
     return noSolves;
@@ -550,16 +542,12 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothRows
     const label nf = psis.size();
     const label n = mesh_.nCells();
     const label K = w.size() - 1;
-    scalarField x(n*nf);
+    scalarField x(interleaved(psis));
     boolList nonNegative(nf);
     forAll(psis, j)
     {
         const scalarField& seed = psis[j].primitiveField();
         nonNegative[j] = gMin(seed) >= -1e-12*gMax(mag(seed));
-        for (label i = 0; i < n; ++i)
-        {
-            x[i*nf + j] = seed[i];
-        }
     }
     scalarField prev(x);
     scalarField result(w[0]*x);
@@ -582,15 +570,46 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothRows
         {
             u[i] = result[i*nf + j];
         }
-        const scalar moved =
-            (limit_ && nonNegative[j]) ? limitPositive(psis[j]) : 0;
-        if (j == 0)
-        {
-            limited_ = moved;
-        }
-        psis[j].correctBoundaryConditions();
+        finishField(psis[j], nonNegative[j], j);
     }
     return labelList(nf, Zero);
+}
+
+
+void Foam::smoothingModels::chebyshev::finishField
+(
+    volScalarField& psi,
+    const bool nonNegative,
+    const label j
+) const
+{
+    const scalar moved = (limit_ && nonNegative) ? limitPositive(psi) : 0;
+    if (j == 0)
+    {
+        limited_ = moved;
+    }
+    psi.correctBoundaryConditions();
+}
+
+
+Foam::tmp<Foam::scalarField> Foam::smoothingModels::chebyshev::interleaved
+(
+    const UPtrList<volScalarField>& psis
+) const
+{
+    const label nf = psis.size();
+    const label n = mesh_.nCells();
+    tmp<scalarField> tx(new scalarField(n*nf));
+    scalarField& x = tx.ref();
+    forAll(psis, j)
+    {
+        const scalarField& f = psis[j].primitiveField();
+        for (label i = 0; i < n; ++i)
+        {
+            x[i*nf + j] = f[i];
+        }
+    }
+    return tx;
 }
 
 

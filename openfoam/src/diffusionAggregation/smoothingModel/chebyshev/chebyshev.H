@@ -140,6 +140,24 @@ class chebyshev
             const scalarField& r
         ) const;
 
+        //- True if nf fields are smoothed by smoothRows
+        bool onRows(const label nf) const;
+
+        //- The fields interleaved: field j of cell i at i*nf + j
+        tmp<scalarField> interleaved
+        (
+            const UPtrList<volScalarField>& psis
+        ) const;
+
+        //- A smoothed field's end: the limiter (field j = 0's moved mass
+        //  kept for the summary) and its boundary values
+        void finishField
+        (
+            volScalarField& psi,
+            const bool nonNegative,
+            const label j
+        ) const;
+
         //- The stencil each stage runs on (collective): a fused lattice
         //  or rows stage where one applies on every rank
         bool fused() const;
