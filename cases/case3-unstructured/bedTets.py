@@ -59,8 +59,10 @@ def main() -> None:
     lines = [
         "# The default's smoothing on a gmsh tet mesh of the bed against its hex mesh",
         "",
-        "Written by `bedTets.py` (alpha, U, F at b = 6 d_p, one rank; best of "
-        f"{a.repeat}, the meshes alternated, on the shared 2-core machine).",
+        (
+            "Written by `bedTets.py` (alpha, U, F at b = 6 d_p, one rank; best of "
+            f"{a.repeat}, the meshes alternated, on the shared 2-core machine)."
+        ),
         "",
         "| mesh | cells | model | products | stencil | smoothing [s] | per cell [µs] |",
         "|---|---|---|---|---|---|---|",
@@ -71,8 +73,8 @@ def main() -> None:
             f"| {name} | {r['cells']} | {c.get('model')} | {c.get('stages', '–')} | "
             f"{c.get('stencil', '–')} | {r['smooth']:.3f} | {per[name]:.2f} |"
         )
-    lines += ["", f"Tets against hexes per cell: **{per['tets'] / per['hexes']:.2f}×** "
-              f"(target ≤ 3×).", ""]  # fmt: skip
+    ratio = per["tets"] / per["hexes"]
+    lines += ["", f"Tets against hexes per cell: **{ratio:.2f}×** (target ≤ 3×).", ""]
     out = HERE / "results" / "bed-tets.md"
     out.write_text("\n".join(lines))
     print("\n".join(lines))

@@ -17,30 +17,25 @@ Usage: python3 report.py [--results results] [--out ../../docs/case5.md]
 from __future__ import annotations
 
 import argparse
-import csv
 import itertools
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
+from diffagg import ReadError
+from diffagg.bed.tables import read_rows
+
 HERE = Path(__file__).resolve().parent
 CRITERION = {"voidage": 0.02, "particleVelocityY": 0.02}
 UNIT = {"voidage": "", "particleVelocityY": " m/s"}
 
 
-def _rows(path: Path) -> list[dict[str, str]]:
-    if not path.is_file():
-        raise SystemExit(f"{path}: missing (run diffagg profiles first)")
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
-
-
 def _profiles(results: Path) -> dict[tuple, dict[str, np.ndarray]]:
     """(run, quantity, y) -> x, value, se, and the run's method, U0, dx, b, window."""
     out: dict[tuple, dict] = {}
-    value = _rows(results / "profiles.csv")
-    se = _rows(results / "profiles-se.csv")
+    value = read_rows(results / "profiles.csv")
+    se = read_rows(results / "profiles-se.csv")
     if len(value) != len(se):
         raise SystemExit(f"{results}: profiles.csv and profiles-se.csv have other rows")
     groups: dict[tuple, list] = defaultdict(list)
@@ -127,7 +122,7 @@ def _split_table(rows: list[dict[str, str]]) -> list[str]:
 
 
 def report(results: Path) -> str:
-    summary = _rows(results / "summary.csv")
+    summary = read_rows(results / "summary.csv")
     profiles = _profiles(results)
     lines = [
         "# Case 5: the Müller et al. (2008) bed, PCM against diffusion on three meshes",
@@ -218,7 +213,10 @@ def main() -> None:
     ap.add_argument("--results", type=Path, default=HERE / "results")
     ap.add_argument("--out", type=Path, default=HERE.parents[1] / "docs" / "case5.md")
     a = ap.parse_args()
-    text = report(a.results)
+    try:
+        text = report(a.results)
+    except ReadError as e:
+        raise SystemExit(f"{e} (run diffagg profiles first)") from None
     tmp = a.out.with_name(a.out.name + ".tmp")
     tmp.write_text(text)
     tmp.replace(a.out)

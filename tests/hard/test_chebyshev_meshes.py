@@ -15,6 +15,7 @@ import pytest
 
 import diffagg
 from diffagg import _awkward_meshes as _meshes
+from diffagg.reference.spectrum import spectral_radius
 
 from ._hard import ALPHA, aggregate_dict, conservation, random_particles
 
@@ -95,3 +96,23 @@ def test_auto_default_on_hard_meshes(mesh, record) -> None:
         cheaper = m.get("richardsonSeconds", float("inf")) < m["costRatio"] * m["chebyshevSeconds"]
         assert choice["model"] == ("richardson" if cheaper else "chebyshev"), choice
         assert (m["trialIterations"] >= m["trialIterationLimit"]) == ("richardsonSeconds" not in m)
+
+
+def test_spectral_bound_holds_the_spectrum(mesh, record) -> None:
+    """chebyshev's lambdaMax (2 tauLambdaMaxHalf/tau of the summary) is at least the operator's
+    largest eigenvalue (Lanczos on the matrix assembled from the mesh in Python) and at most its
+    Gershgorin bounds: a polynomial built on [0, lambdaMax] damps every mode. Recorded: the bound
+    over the eigenvalue, and the symmetric Gershgorin bound's."""
+    case = mesh["case"]
+    aggregate_dict(case, smoothing="chebyshev", outputs=["alpha"], **mesh["entries"])
+    summary = diffagg.run_aggregate(case)
+    bw = summary["bandwidth"]
+    assert not bw["perCell"], "a uniform diffusivity is assumed here"
+    bound = 2 * summary["smoothingChoice"]["tauLambdaMaxHalf"] / bw["tau"]
+    ref = spectral_radius(case, bw["D"])
+    record(f"{mesh['name']}, chebyshev's spectrum bound",
+           boundOverLambdaMax=bound / ref["lambdaMax"],
+           gershgorinOverLambdaMax=min(ref["rows"], ref["symmetric"]) / ref["lambdaMax"],
+           expectation="lambdaMax <= bound <= Gershgorin's")  # fmt: skip
+    assert ref["lambdaMax"] <= bound * (1 + 1e-9), (bound, ref)
+    assert bound <= min(ref["rows"], ref["symmetric"]) * (1 + 1e-9), (bound, ref)

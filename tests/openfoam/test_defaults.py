@@ -25,11 +25,15 @@ def test_defaults_conserve_and_stay_non_negative(tmp_path, nprocs: int) -> None:
     summary = diffagg.run_aggregate(case, nprocs=nprocs)
     assert (summary["seeding"], summary["smoothing"]) == ("firstMoment", "auto")
     choice = summary["smoothingChoice"]
-    # uniform 3D grid, b = 6 dx: tau lambdaMax/2 = (3/2)(b/dx)^2 = 54, 24 matrix products
+    # uniform 3D grid, b = 6 dx: the interior rows' bound is tau lambdaMax/2 = (3/2)(b/dx)^2 =
+    # 54; the largest eigenvalue with walls on 12 cells a side is (1 + cos(pi/12))/2 of it.
+    # The bound lies between them (power iterations lower it from the walls); 24 products
     assert choice["model"] == "chebyshev"
-    assert choice["tauLambdaMaxHalf"] == pytest.approx(54, rel=1e-12)
+    largest = 54 * (1 + np.cos(np.pi / 12)) / 2
+    assert largest * (1 - 1e-12) <= choice["tauLambdaMaxHalf"] <= 54 * (1 + 1e-12)
     assert summary["nSteps"] == choice["stages"] == 24
-    assert "not above measureAbove 48" in choice["reason"] and "b/dx = 6" in choice["reason"]
+    assert "not above measureAbove 48" in choice["reason"]
+    assert float(choice["reason"].split("b/dx = ")[1].split()[0]) == pytest.approx(6, rel=1e-3)
     for name, err in conservation(case, p).items():
         assert err <= 1e-12, name
     alpha = diffagg.read_field(case, "0", ALPHA)

@@ -42,7 +42,8 @@ def merged(existing: Path, new_text: str, names: set[str]) -> str:
     return "".join([new[0], *kept, *new[1:]])
 
 
-def _rows(path: Path) -> list[dict[str, str]]:
+def read_rows(path: Path) -> list[dict[str, str]]:
+    """The rows of one of the tables (a CSV with a header line); ReadError if it is missing."""
     if not path.is_file():
         raise ReadError(path, "missing: the tables of diffagg profiles")
     with open(path, newline="") as f:
@@ -55,14 +56,14 @@ def table_runs(folder: Path) -> list[dict[str, Any]]:
     their standard errors, and the spectrum (``stats``: f, P)."""
     value = defaultdict(list)
     se = {}
-    for r in _rows(folder / "profiles-se.csv"):
+    for r in read_rows(folder / "profiles-se.csv"):
         se[(r["run"], r["quantity"], r["y_m"], r["x_m"])] = float(r["value"])
     heads: dict[str, dict[str, str]] = {}
-    for r in _rows(folder / "profiles.csv"):
+    for r in read_rows(folder / "profiles.csv"):
         heads.setdefault(r["run"], r)
         value[(r["run"], r["quantity"])].append(r)
     spectra = defaultdict(list)
-    for r in _rows(folder / "spectra.csv"):
+    for r in read_rows(folder / "spectra.csv"):
         spectra[r["run"]].append((float(r["f_Hz"]), float(r["power"])))
     out = []
     for name, head in heads.items():

@@ -15,8 +15,9 @@ Description
     The default smoothing (\c smoothing auto): picks the integrator by its
     cost for the diffusivity and the mesh.
 
-    With a = tau lambdaMax/2 (lambdaMax the Gershgorin bound of the
-    Laplacian per unit volume, set by the smallest cells: a = (nD/2)(b/dx)^2
+    With a = tau lambdaMax/2 (lambdaMax the upper bound of the spectral
+    radius of the Laplacian per unit volume, smoothingModel::spectralBound,
+    set by the smallest cells: a = (nD/2)(b/dx)^2
     on a uniform grid of nD dimensions), the Chebyshev expansion of
     exp(tau A) needs K ~ sqrt(a ln(1/tol)) ~ b/dx matrix products
     (chebyshev: K = 12, 24, 48 for b = 3, 6, 12 dx in 3D at tol 1e-3).

@@ -180,7 +180,7 @@ Foam::scalar Foam::smoothingModels::chebyshev::spectralWidth
 ) const
 {
     tmp<fvScalarMatrix> storage;
-    return tau*gershgorinBound(laplacianMatrix(psi, gammaf, storage), psi)/2;
+    return tau*spectralBound(laplacianMatrix(psi, gammaf, storage), psi)/2;
 }
 
 
@@ -463,7 +463,7 @@ Foam::labelList Foam::smoothingModels::chebyshev::smoothAll
 
     tmp<fvScalarMatrix> storage;
     const fvScalarMatrix& L = laplacianMatrix(psis[0], gammaf, storage);
-    const scalar lambdaMax = gershgorinBound(L, psis[0]);
+    const scalar lambdaMax = spectralBound(L, psis[0]);
     const scalar a = tau*lambdaMax/2;
     const scalarList w(weights(a, tolerance_));
     const label K = w.size() - 1;

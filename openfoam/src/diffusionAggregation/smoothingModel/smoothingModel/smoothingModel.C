@@ -549,44 +549,39 @@ Foam::scalarField Foam::smoothingModel::faceCoeffSum
 }
 
 
-Foam::scalar Foam::smoothingModel::gershgorinBound
+Foam::scalar Foam::smoothingModel::spectralBound
 (
     const fvScalarMatrix& L,
     const volScalarField& psi
 ) const
 {
-    // V^-1 L has the eigenvalues of its symmetric form V^-1/2 L V^-1/2, so
-    // both rows' bounds hold and the smaller is taken.  Row i of V^-1 L
-    // sums to 2 s_i/V_i (s_i its face coefficients' magnitudes); row i of
-    // the symmetric form to s_i/V_i + sum_j c_ij/sqrt(V_i V_j).  They are
-    // the same on a uniform mesh; a small cell among larger ones (a tet
-    // sliver, the fine end of a grading) has about half the first
+    // |lambda| <= rho(|A|) for every eigenvalue of A = V^-1 L, |A| its
+    // entries' magnitudes, and rho(|A|) <= max_i (|A| x)_i/x_i for every
+    // positive x (Collatz-Wielandt): each x gives a rigorous bound.  x = 1
+    // is the rows' Gershgorin bound 2 max s_i/V_i (s_i the cell's face
+    // coefficients' magnitudes), x = V^-1/2 the symmetric form's, s_i/V_i +
+    // sum_j c_ij/sqrt(V_i V_j) (about half the first where a small cell
+    // sits among larger ones); power iterations of |A| from there lower it
+    // towards rho(|A|).  On a gmsh tet mesh of a 44 x 120 x 10 mm bed
+    // (131 k tets of 1.2 mm) the symmetric bound is 1.35 times the largest
+    // eigenvalue (Lanczos), ten iterations 1.004 times: a quarter off
+    // lambdaMax, 14 % off the chebyshev stages.  On a uniform lattice the
+    // bounds are the rows' one (the checkerboard mode's eigenvalue in the
+    // interior).  A fixed number of iterations: the same on every
+    // decomposition (the values agree to round-off)
     if (lambdaMax_ >= 0)
     {
         return lambdaMax_;
     }
     const scalarField& V = mesh_.V().field();
     const scalarField coeffSum(faceCoeffSum(L, psi));
-    const scalar plain = 2*gMax(coeffSum/V);
+    scalar bound = 2*gMax(coeffSum/V);
 
-    const scalarField rootV(sqrt(V));
-    scalarField row(coeffSum/V);
-    const labelUList& own = mesh_.owner();
-    const labelUList& nei = mesh_.neighbour();
-    const scalarField& upper = L.upper();
-    forAll(own, facei)
-    {
-        const scalar c = mag(upper[facei])/(rootV[own[facei]]*rootV[nei[facei]]);
-        row[own[facei]] += c;
-        row[nei[facei]] += c;
-    }
-
-    // The neighbours' volumes across coupled patches (processor, cyclic)
-    volScalarField rootVf
+    volScalarField x
     (
         IOobject
         (
-            "gershgorinRootV",
+            "spectralBoundVector",
             mesh_.time().timeName(),
             mesh_,
             IOobject::NO_READ,
@@ -597,25 +592,49 @@ Foam::scalar Foam::smoothingModel::gershgorinBound
         dimensionedScalar(dimless, Zero),
         psi.boundaryField().types()
     );
-    rootVf.primitiveFieldRef() = rootV;
-    rootVf.correctBoundaryConditions();
-    forAll(mesh_.boundary(), patchi)
+    x.primitiveFieldRef() = 1/sqrt(V);
+    scalarField& xi = x.primitiveFieldRef();
+    scalarField y(mesh_.nCells());
+    const labelUList& own = mesh_.owner();
+    const labelUList& nei = mesh_.neighbour();
+    const scalarField& upper = L.upper();
+    for (label iter = 0; iter <= nBoundIterations; ++iter)
     {
-        if (psi.boundaryField()[patchi].coupled())
+        x.correctBoundaryConditions();
+        y = coeffSum*xi;
+        forAll(own, facei)
         {
-            const labelUList& fc = mesh_.boundary()[patchi].faceCells();
-            const scalarField& ic = L.internalCoeffs()[patchi];
-            const scalarField rootVn
-            (
-                rootVf.boundaryField()[patchi].patchNeighbourField()
-            );
-            forAll(fc, i)
+            const scalar c = mag(upper[facei]);
+            y[own[facei]] += c*xi[nei[facei]];
+            y[nei[facei]] += c*xi[own[facei]];
+        }
+        forAll(mesh_.boundary(), patchi)
+        {
+            if (psi.boundaryField()[patchi].coupled())
             {
-                row[fc[i]] += mag(ic[i])/(rootV[fc[i]]*rootVn[i]);
+                const labelUList& fc = mesh_.boundary()[patchi].faceCells();
+                const scalarField& ic = L.internalCoeffs()[patchi];
+                const scalarField xn
+                (
+                    x.boundaryField()[patchi].patchNeighbourField()
+                );
+                forAll(fc, i)
+                {
+                    y[fc[i]] += mag(ic[i])*xn[i];
+                }
             }
         }
+        y /= V;
+        bound = min(bound, gMax(y/xi));
+        const scalar yMax = gMax(y);
+        if (iter == nBoundIterations || yMax <= 0)
+        {
+            break;      // done, or no coupling at all (zero diffusivity)
+        }
+        // The next x: y normalised, kept positive (every positive x bounds)
+        xi = max(y/yMax, VSMALL);
     }
-    lambdaMax_ = min(plain, gMax(row));
+    lambdaMax_ = bound;
     return lambdaMax_;
 }
 

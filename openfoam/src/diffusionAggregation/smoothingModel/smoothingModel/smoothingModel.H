@@ -111,7 +111,7 @@ protected:
         //  orthogonal snGrad): its matrix does not depend on the field
         bool linearMatrix_;
 
-        //- gershgorinBound of the Laplacian (-1: not computed since the
+        //- spectralBound of the Laplacian (-1: not computed since the
         //  last clearCache())
         mutable scalar lambdaMax_;
 
@@ -249,12 +249,16 @@ protected:
             const volScalarField& psi
         ) const;
 
-        //- Gershgorin bound of the spectral radius of V^-1 L (over all
-        //  ranks): the smaller of its rows' bound, 2 max faceCoeffSum/V,
-        //  and its symmetric form V^-1/2 L V^-1/2's (about half the first
-        //  where a small cell sits among larger ones).  L is the Laplacian
-        //  of the current diffusivity: the bound is kept until clearCache()
-        scalar gershgorinBound
+        //- Power iterations of |V^-1 L| behind spectralBound
+        static const label nBoundIterations = 10;
+
+        //- A rigorous upper bound of the spectral radius of V^-1 L (over
+        //  all ranks): the smallest of the Collatz-Wielandt bounds of
+        //  |V^-1 L| along nBoundIterations power iterations from V^-1/2,
+        //  whose first is the symmetric form's Gershgorin bound, and the
+        //  rows' Gershgorin bound.  L is the Laplacian of the current
+        //  diffusivity: the bound is kept until clearCache()
+        scalar spectralBound
         (
             const fvScalarMatrix& L,
             const volScalarField& psi
