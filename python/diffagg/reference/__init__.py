@@ -28,6 +28,10 @@ Contents (each name is importable from ``diffagg.reference``)
     :func:`first_moment_seed` (host + face neighbours, first moment exact, non-negative) and
     :func:`fv_diffusion` (the finite-volume scheme of the utility, implicit Euler / Richardson,
     on Cartesian grids with a sparse direct solver), used to design the C++ models.
+``spectrum``: the smoothing operator's spectrum on an OpenFOAM mesh
+    :func:`spectral_radius` (the largest eigenvalue of V^-1 L by Lanczos, with its Gershgorin
+    bounds; the matrix assembled from ``constant/polyMesh``, cyclic patches included), the
+    reference of chebyshev's bound.
 ``_grid``: grids and the error measure
     :func:`uniform_edges`, :func:`box_edges`, :func:`to_cells`; :func:`l2_error` (relative,
     volume weighted).
@@ -55,6 +59,7 @@ from .rivals import (
     sphere_box_overlap,
     two_grid_method,
 )
+from .spectrum import spectral_radius
 
 __all__ = [
     "analytical_method",
@@ -75,6 +80,7 @@ __all__ = [
     "pcm_cartesian",
     "read_poly_mesh",
     "separable_gaussian",
+    "spectral_radius",
     "sphere_box_overlap",
     "to_cells",
     "two_grid_method",
