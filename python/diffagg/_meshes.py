@@ -271,7 +271,8 @@ def tet_mesh(
     optimize
         Run Netgen's optimiser after gmsh's mesher. The worst tets -- the smallest, most
         non-orthogonal cells -- set lambda_max and so the smoothing's cost: on a 30 mm box of
-        1 mm cells non-orthogonality 66 -> 54 degrees, chebyshev 115 -> 95 products, smoothing
+        1 mm cells non-orthogonality 66 -> 54 degrees, chebyshev 115 -> 95 products (Gershgorin's
+        lambda_max, before the power iterations), smoothing
         1.6 -> 0.9 s; the error against the exact Gaussian is the same or lower (Case 3's
         tets, six seeds: 1.83 -> 1.82 % at 2 d_p, 1.54 -> 1.24 % at 1.5 d_p;
         cases/case3-unstructured/tetOptimise.py). Not for a polyDualMesh: the duals of
