@@ -20,8 +20,8 @@ Description
     The spectrum of A lies in [-lambdaMax, 0], lambdaMax a rigorous upper
     bound of its spectral radius (smoothingModel::spectralBound: the
     Gershgorin bounds, 2 max over cells of (sum of the cell's face
-    coefficients)/V and its symmetric form's, lowered by ten power
-    iterations of |A|; reduced over ranks).  With Z = I + (2/lambdaMax) A (spectrum in [-1, 1]) and
+    coefficients)/V and its symmetric form's, lowered by power iterations
+    of |A| until they settle; reduced over ranks).  With Z = I + (2/lambdaMax) A (spectrum in [-1, 1]) and
     a = tau lambdaMax/2,
     \verbatim
         exp(tau A) = e^-a [I0(a) + 2 sum_k Ik(a) Tk(Z)]

@@ -565,10 +565,12 @@ Foam::scalar Foam::smoothingModel::spectralBound
     // towards rho(|A|).  On a gmsh tet mesh of a 44 x 120 x 10 mm bed
     // (131 k tets of 1.2 mm) the symmetric bound is 1.35 times the largest
     // eigenvalue (Lanczos), ten iterations 1.004 times: a quarter off
-    // lambdaMax, 14 % off the chebyshev stages.  On a uniform lattice the
-    // bounds are the rows' one (the checkerboard mode's eigenvalue in the
-    // interior).  A fixed number of iterations: the same on every
-    // decomposition (the values agree to round-off)
+    // lambdaMax, 14 % off the chebyshev stages.  The iterations stop when
+    // one lowers the bound by less than boundTolerance (a reduced value:
+    // every rank stops together, and a decomposition the same as serial
+    // but for round-off at the threshold): on a uniform lattice after the
+    // first (the interior's bound is the rows' one, the checkerboard
+    // mode's eigenvalue)
     if (lambdaMax_ >= 0)
     {
         return lambdaMax_;
@@ -625,9 +627,11 @@ Foam::scalar Foam::smoothingModel::spectralBound
             }
         }
         y /= V;
-        bound = min(bound, gMax(y/xi));
+        const scalar next = min(bound, gMax(y/xi));
+        const bool settled = iter > 0 && next > (1 - boundTolerance)*bound;
+        bound = next;
         const scalar yMax = gMax(y);
-        if (iter == nBoundIterations || yMax <= 0)
+        if (iter == nBoundIterations || settled || yMax <= 0)
         {
             break;      // done, or no coupling at all (zero diffusivity)
         }

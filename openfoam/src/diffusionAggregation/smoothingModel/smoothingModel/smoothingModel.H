@@ -249,12 +249,15 @@ protected:
             const volScalarField& psi
         ) const;
 
-        //- Power iterations of |V^-1 L| behind spectralBound
-        static const label nBoundIterations = 10;
+        //- Power iterations of |V^-1 L| behind spectralBound: at most
+        //  nBoundIterations, until one lowers the bound by less than
+        //  boundTolerance (relative)
+        static const label nBoundIterations = 20;
+        static constexpr scalar boundTolerance = 1e-3;
 
         //- A rigorous upper bound of the spectral radius of V^-1 L (over
         //  all ranks): the smallest of the Collatz-Wielandt bounds of
-        //  |V^-1 L| along nBoundIterations power iterations from V^-1/2,
+        //  |V^-1 L| along power iterations from V^-1/2,
         //  whose first is the symmetric form's Gershgorin bound, and the
         //  rows' Gershgorin bound.  L is the Laplacian of the current
         //  diffusivity: the bound is kept until clearCache()
