@@ -24,6 +24,11 @@ ALPHA_MEAN = 0.30
 SEED = 1
 
 
+#: runs of the default on the big scene, 1 and 2 ranks (the fastest kept): the 2-rank seeding
+#: target is a ratio of two single runs, whose seeding varies by ~20 % on a shared machine
+BIG_DEFAULT_REPEAT = 3
+
+
 #: mean particle velocity (m/s) and force (N) of the clouds, plus N(0, 1) x the scales below
 U_MEAN, U_SCALE = np.array([0.1, 0.0, -0.05]), 0.05
 

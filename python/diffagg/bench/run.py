@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .._exceptions import FoamError
-from ._config import EQUAL_ERROR, LOOSEST_TOLERANCE
+from ._config import BIG_DEFAULT_REPEAT, EQUAL_ERROR, LOOSEST_TOLERANCE
 from .measure import Bench, snapshot_utility, stream_triad
 from .methods import (
     BASELINE,
@@ -178,10 +178,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         big_rows["baseline"], big_rows["best"] = base_row, best_small
     big_rows["parallel"] = bench.utility("parallel", big, best, 6, True, nprocs=args.np)
     if not quick:
-        default_rows[f"{big.name} b=6"] = bench.utility("routes", big, DEFAULT, 6, True)
+        default_rows[f"{big.name} b=6"] = bench.utility(
+            "routes", big, DEFAULT, 6, True, repeat=BIG_DEFAULT_REPEAT
+        )
         default_rows[f"{big.name} baseline"] = big_rows["baseline"]
     default_rows[f"{big.name} np"] = bench.utility(
-        "parallel", big, DEFAULT, 6, True, nprocs=args.np
+        "parallel", big, DEFAULT, 6, True, nprocs=args.np, repeat=BIG_DEFAULT_REPEAT
     )
 
     # 8. unstructured tet scene (full set)

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ._config import EQUAL_ERROR, LOOSEST_TOLERANCE, _pct
+from ._config import BIG_DEFAULT_REPEAT, EQUAL_ERROR, LOOSEST_TOLERANCE, _pct
 from .measure import (
     chebyshev_stage_bytes_per_cell,
     explicit_step_bytes_per_cell,
@@ -561,7 +561,8 @@ def _user_wait_targets(
         out.append(
             Target(
                 f"the default's seeding on {two.ranks} ranks ≤ 0.6 × its 1-rank time",
-                f"seed {one.seed:.3f} s → {two.seed:.3f} s (the slowest rank's)",
+                f"seed {one.seed:.3f} s → {two.seed:.3f} s (the slowest rank's; each the "
+                f"fastest of {BIG_DEFAULT_REPEAT} runs)",
                 two.seed / one.seed,
                 0.6,
                 False,
