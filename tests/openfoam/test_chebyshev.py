@@ -6,6 +6,7 @@ and on 2 ranks; the refusal on a corrected Laplacian."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -199,7 +200,9 @@ def test_lattice_stencil_equals_ldu_face_loop(tmp_path, scene: str, nprocs: int)
         out[stencil] = [diffagg.read_field(case, "0", name) for name in (ALPHA, U, F)]
         out[stencil, "used"] = summary["smoothingChoice"]["stencil"]
         out[stencil, "fused"] = summary["smoothingChoice"]["fusedStage"]
+        out[stencil, "coefficients"] = summary["smoothingChoice"].get("latticeCoefficients")
     assert out["auto", "used"] == "lattice" and out["ldu", "used"] == "ldu"
+    assert out["auto", "coefficients"] == "uniform"  # box_mesh writes 17 digits
     # each stage in one pass (across a cyclic or processor face, its cells corrected after it)
     assert out["auto", "fused"] and not out["ldu", "fused"]
     for lattice, ldu in zip(out["auto"], out["ldu"]):
@@ -230,5 +233,42 @@ def test_tets_run_on_the_rows_where_the_boundary_adds_nothing(tmp_path, nprocs: 
     assert out["ldu", "used"] == ("ldu", False)
     for rows, ldu in zip(out["auto"], out["ldu"]):
         assert np.array_equal(rows, ldu)
+    for name, err in conservation(case, p).items():
+        assert err <= 1e-12, name
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_lattice_stencil_on_a_mesh_written_to_six_digits(tmp_path, nprocs: int) -> None:
+    """A blockMesh box written with writePrecision 6 (OpenFOAM's usual setting): its cell
+    widths differ in the last digits, so the face coefficients of a direction are not equal.
+    The lattice stencil keeps each face's (summary: latticeCoefficients perFace), each stage
+    in one pass; every field equals the LDU face loop's to round-off (serially bit for bit),
+    and conservation holds to 1e-12."""
+    case = tmp_path / "box"
+    diffagg.box_mesh(case, n=(38, 26, 8), lengths=(0.044, 0.0312, 0.01))  # halves: boxes
+    control = case / "system" / "controlDict"
+    full = control.read_text()
+    six = re.sub(r"writePrecision\s+\d+;", "writePrecision 6;", full)
+    control.write_text(re.sub(r"writeFormat\s+\w+;", "writeFormat ascii;", six))
+    diffagg.run_application(case, "blockMesh")
+    control.write_text(full)
+    widths = np.diff(np.unique(np.round(diffagg.cell_centres(case)[:, 0], 12)))
+    assert widths.max() - widths.min() > 1e-9 * widths.mean()  # not equal in the last digits
+    p = random_particles(300, 0.0, (0.044, 0.0312, 0.01), DP, seed=7)
+    diffagg.write_cloud(case, **p)
+    out = {}
+    for stencil in ("auto", "ldu"):
+        diffagg.write_aggregate_dict(case, bandwidth=4, smoothing="chebyshev",
+                                     chebyshevCoeffs={"stencil": stencil})  # fmt: skip
+        choice = diffagg.run_aggregate(case, nprocs=nprocs)["smoothingChoice"]
+        out[stencil] = [diffagg.read_field(case, "0", name) for name in (ALPHA, U, F)]
+        out[stencil, "used"] = (choice["stencil"], choice["fusedStage"])
+        out[stencil, "coefficients"] = choice.get("latticeCoefficients")
+    assert out["auto", "used"] == ("lattice", True) and out["ldu", "used"] == ("ldu", False)
+    assert out["auto", "coefficients"] == "perFace"
+    for lattice, ldu in zip(out["auto"], out["ldu"]):
+        if nprocs == 1:
+            assert np.array_equal(lattice, ldu)
+        assert np.abs(lattice - ldu).max() <= 1e-13 * np.abs(ldu).max()
     for name, err in conservation(case, p).items():
         assert err <= 1e-12, name

@@ -220,6 +220,20 @@ void Foam::smoothingModels::chebyshev::describe(dictionary& dict) const
     // each stage in one pass (a lattice box; or the rows, no boundary face
     // adding to the matrix)
     dict.add("fusedStage", fused());
+    // a lattice's coefficients: one per direction, or each face's (a mesh
+    // whose widths differ in the last digits, a per-cell bandwidth)
+    if (returnReduce(stencil_.valid() && stencil_->valid(), andOp<bool>()))
+    {
+        dict.add
+        (
+            "latticeCoefficients",
+            word
+            (
+                returnReduce(stencil_->uniform(), andOp<bool>())
+              ? "uniform" : "perFace"
+            )
+        );
+    }
 }
 
 

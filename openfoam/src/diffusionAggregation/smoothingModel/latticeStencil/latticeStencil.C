@@ -45,6 +45,7 @@ Foam::latticeStencil::latticeStencil
     valid_(false),
     n_(1, 1, 1),
     c_(Zero),
+    uniform_(true),
     closed_(false)
 {
     const label nCells = mesh.nCells();
@@ -109,26 +110,29 @@ Foam::latticeStencil::latticeStencil
     for (direction d = 0; d < vector::nComponents; ++d)
     {
         used[d].setSize(nCells, false);
+        faceCoeffs_[d].setSize(nCells, Zero);
     }
     forAll(l, facei)
     {
         const direction d = dir[facei];
         const label a = l[facei];
         const label ijk = (a/stride[d]) % n_[d];  // position along d
-        if
-        (
-            u[facei] - a != stride[d]
-         || ijk == n_[d] - 1
-         || used[d][a]
-         || mag(upper[facei] - c_[d]) > 1e-12*mag(c_[d])
-        )
+        if (u[facei] - a != stride[d] || ijk == n_[d] - 1 || used[d][a])
         {
+            faceCoeffs_ = scalarField();
             return;
         }
         used[d][a] = true;
         ++count[d];
+        faceCoeffs_[d][a] = upper[facei];
+        uniform_ =
+            uniform_ && mag(upper[facei] - c_[d]) <= 1e-12*mag(c_[d]);
     }
     valid_ = (count == expected);
+    if (!valid_ || uniform_)
+    {
+        faceCoeffs_ = scalarField();
+    }
 
     closed_ = boundaryAddsNothing(mesh, M);
 }
@@ -141,7 +145,10 @@ namespace Foam
 // (k - 1), south (j - 1), west (i - 1), east (i + 1), north (j + 1) and
 // above (k + 1) present or not for the whole stretch; the faces in
 // addFlux's order (below, south, west, east, north, above)
-template<bool B, bool S, bool W, bool E, bool N, bool T>
+//
+// U: one coefficient per direction (cx, cy, cz); else each face's from
+// fx, fy, fz (the face between a and a + stride at a)
+template<bool U, bool B, bool S, bool W, bool E, bool N, bool T>
 static inline void fusedCells
 (
     const label i0,
@@ -151,6 +158,9 @@ static inline void fusedCells
     const scalar cx,
     const scalar cy,
     const scalar cz,
+    const scalar* __restrict__ fx,
+    const scalar* __restrict__ fy,
+    const scalar* __restrict__ fz,
     const scalar* __restrict__ x,
     scalar* __restrict__ p,
     scalar* __restrict__ y,
@@ -164,12 +174,12 @@ static inline void fusedCells
     {
         const scalar xa = x[a];
         scalar l = 0;
-        if (B) l -= cz*(xa - x[a - sz]);
-        if (S) l -= cy*(xa - x[a - sy]);
-        if (W) l -= cx*(xa - x[a - 1]);
-        if (E) l += cx*(x[a + 1] - xa);
-        if (N) l += cy*(x[a + sy] - xa);
-        if (T) l += cz*(x[a + sz] - xa);
+        if (B) l -= (U ? cz : fz[a - sz])*(xa - x[a - sz]);
+        if (S) l -= (U ? cy : fy[a - sy])*(xa - x[a - sy]);
+        if (W) l -= (U ? cx : fx[a - 1])*(xa - x[a - 1]);
+        if (E) l += (U ? cx : fx[a])*(x[a + 1] - xa);
+        if (N) l += (U ? cy : fy[a])*(x[a + sy] - xa);
+        if (T) l += (U ? cz : fz[a])*(x[a + sz] - xa);
         const scalar next = c*(xa + r[a]*l) - d*p[a];
         p[a] = next;
         y[a] += w*next;
@@ -178,7 +188,7 @@ static inline void fusedCells
 
 
 // One row of cells (first cell row, nx cells)
-template<bool B, bool S, bool N, bool T>
+template<bool U, bool B, bool S, bool N, bool T>
 static inline void fusedRow
 (
     const label row,
@@ -188,6 +198,9 @@ static inline void fusedRow
     const scalar cx,
     const scalar cy,
     const scalar cz,
+    const scalar* __restrict__ fx,
+    const scalar* __restrict__ fy,
+    const scalar* __restrict__ fz,
     const scalar* __restrict__ x,
     scalar* __restrict__ p,
     scalar* __restrict__ y,
@@ -197,18 +210,83 @@ static inline void fusedRow
     const scalar w
 )
 {
+    #define fusedCellsCall(w0, e0, i0, i1)                                  \
+        fusedCells<U, B, S, w0, e0, N, T>                                     \
+        (i0, i1, sy, sz, cx, cy, cz, fx, fy, fz, x, p, y, r, c, d, w)
     if (nx == 1)
     {
-        fusedCells<B, S, false, false, N, T>
-            (row, row + 1, sy, sz, cx, cy, cz, x, p, y, r, c, d, w);
+        fusedCellsCall(false, false, row, row + 1);
         return;
     }
-    fusedCells<B, S, false, true, N, T>
-        (row, row + 1, sy, sz, cx, cy, cz, x, p, y, r, c, d, w);
-    fusedCells<B, S, true, true, N, T>
-        (row + 1, row + nx - 1, sy, sz, cx, cy, cz, x, p, y, r, c, d, w);
-    fusedCells<B, S, true, false, N, T>
-        (row + nx - 1, row + nx, sy, sz, cx, cy, cz, x, p, y, r, c, d, w);
+    fusedCellsCall(false, true, row, row + 1);
+    fusedCellsCall(true, true, row + 1, row + nx - 1);
+    fusedCellsCall(true, false, row + nx - 1, row + nx);
+    #undef fusedCellsCall
+}
+
+
+// fusedStage's loop over the rows of cells
+template<bool U>
+static void fusedRows
+(
+    const labelVector& n,
+    const vector& cs,
+    const scalar* fx,
+    const scalar* fy,
+    const scalar* fz,
+    const scalar* x,
+    scalar* p,
+    scalar* y,
+    const scalar* r,
+    const scalar c,
+    const scalar d,
+    const scalar w
+)
+{
+    const label nx = n.x();
+    const label ny = n.y();
+    const label nz = n.z();
+    const label sy = nx;
+    const label sz = nx*ny;
+    const scalar cx = cs.x();
+    const scalar cy = cs.y();
+    const scalar cz = cs.z();
+
+    for (label k = 0; k < nz; ++k)
+    {
+        const bool B = k > 0;
+        const bool T = k < nz - 1;
+        for (label j = 0; j < ny; ++j)
+        {
+            const bool S = j > 0;
+            const bool N = j < ny - 1;
+            const label row = sy*j + sz*k;
+            #define fusedRowCall(b, s, n, t)                                  \
+                fusedRow<U, b, s, n, t>                                       \
+                (row, nx, sy, sz, cx, cy, cz, fx, fy, fz, x, p, y, r, c, d, w)
+            const int which = (B << 3) | (S << 2) | (N << 1) | T;
+            switch (which)
+            {
+                case 0: fusedRowCall(false, false, false, false); break;
+                case 1: fusedRowCall(false, false, false, true); break;
+                case 2: fusedRowCall(false, false, true, false); break;
+                case 3: fusedRowCall(false, false, true, true); break;
+                case 4: fusedRowCall(false, true, false, false); break;
+                case 5: fusedRowCall(false, true, false, true); break;
+                case 6: fusedRowCall(false, true, true, false); break;
+                case 7: fusedRowCall(false, true, true, true); break;
+                case 8: fusedRowCall(true, false, false, false); break;
+                case 9: fusedRowCall(true, false, false, true); break;
+                case 10: fusedRowCall(true, false, true, false); break;
+                case 11: fusedRowCall(true, false, true, true); break;
+                case 12: fusedRowCall(true, true, false, false); break;
+                case 13: fusedRowCall(true, true, false, true); break;
+                case 14: fusedRowCall(true, true, true, false); break;
+                default: fusedRowCall(true, true, true, true); break;
+            }
+            #undef fusedRowCall
+        }
+    }
 }
 
 } // End namespace Foam
@@ -232,6 +310,9 @@ void Foam::latticeStencil::addFlux
     const scalar cx = scale*c_.x();
     const scalar cy = scale*c_.y();
     const scalar cz = scale*c_.z();
+    const scalar* fx = uniform_ ? nullptr : faceCoeffs_[0].cdata();
+    const scalar* fy = uniform_ ? nullptr : faceCoeffs_[1].cdata();
+    const scalar* fz = uniform_ ? nullptr : faceCoeffs_[2].cdata();
 
     for (label j = 0; j < nf; ++j)
     {
@@ -245,7 +326,8 @@ void Foam::latticeStencil::addFlux
                 for (label i = 0; i < nx - 1; ++i)
                 {
                     const label c = row + i;
-                    const scalar flux = cx*(xj[c + 1] - xj[c]);
+                    const scalar flux =
+                        (uniform_ ? cx : scale*fx[c])*(xj[c + 1] - xj[c]);
                     yj[c] += flux;
                     yj[c + 1] -= flux;
                 }
@@ -254,7 +336,8 @@ void Foam::latticeStencil::addFlux
                     for (label i = 0; i < nx; ++i)
                     {
                         const label c = row + i;
-                        const scalar flux = cy*(xj[c + sy] - xj[c]);
+                        const scalar flux =
+                            (uniform_ ? cy : scale*fy[c])*(xj[c + sy] - xj[c]);
                         yj[c] += flux;
                         yj[c + sy] -= flux;
                     }
@@ -264,7 +347,8 @@ void Foam::latticeStencil::addFlux
                     for (label i = 0; i < nx; ++i)
                     {
                         const label c = row + i;
-                        const scalar flux = cz*(xj[c + sz] - xj[c]);
+                        const scalar flux =
+                            (uniform_ ? cz : scale*fz[c])*(xj[c + sz] - xj[c]);
                         yj[c] += flux;
                         yj[c + sz] -= flux;
                     }
@@ -286,49 +370,22 @@ void Foam::latticeStencil::fusedStage
     const scalar w
 ) const
 {
-    const label nx = n_.x();
-    const label ny = n_.y();
-    const label nz = n_.z();
-    const label sy = nx;
-    const label sz = nx*ny;
-    const scalar cx = c_.x();
-    const scalar cy = c_.y();
-    const scalar cz = c_.z();
-
-    for (label k = 0; k < nz; ++k)
+    if (uniform_)
     {
-        const bool B = k > 0;
-        const bool T = k < nz - 1;
-        for (label j = 0; j < ny; ++j)
-        {
-            const bool S = j > 0;
-            const bool N = j < ny - 1;
-            const label row = sy*j + sz*k;
-            #define fusedRowCall(b, s, n, t)                                  \
-                fusedRow<b, s, n, t>                                          \
-                (row, nx, sy, sz, cx, cy, cz, x, p, y, r, c, d, w)
-            const int which = (B << 3) | (S << 2) | (N << 1) | T;
-            switch (which)
-            {
-                case 0: fusedRowCall(false, false, false, false); break;
-                case 1: fusedRowCall(false, false, false, true); break;
-                case 2: fusedRowCall(false, false, true, false); break;
-                case 3: fusedRowCall(false, false, true, true); break;
-                case 4: fusedRowCall(false, true, false, false); break;
-                case 5: fusedRowCall(false, true, false, true); break;
-                case 6: fusedRowCall(false, true, true, false); break;
-                case 7: fusedRowCall(false, true, true, true); break;
-                case 8: fusedRowCall(true, false, false, false); break;
-                case 9: fusedRowCall(true, false, false, true); break;
-                case 10: fusedRowCall(true, false, true, false); break;
-                case 11: fusedRowCall(true, false, true, true); break;
-                case 12: fusedRowCall(true, true, false, false); break;
-                case 13: fusedRowCall(true, true, false, true); break;
-                case 14: fusedRowCall(true, true, true, false); break;
-                default: fusedRowCall(true, true, true, true); break;
-            }
-            #undef fusedRowCall
-        }
+        fusedRows<true>
+        (
+            n_, c_, nullptr, nullptr, nullptr, x, p, y, r, c, d, w
+        );
+    }
+    else
+    {
+        fusedRows<false>
+        (
+            n_, c_,
+            faceCoeffs_[0].cdata(), faceCoeffs_[1].cdata(),
+            faceCoeffs_[2].cdata(),
+            x, p, y, r, c, d, w
+        );
     }
 }
 

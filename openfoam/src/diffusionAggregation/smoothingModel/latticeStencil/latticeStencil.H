@@ -21,11 +21,16 @@ Description
     updates.
 
     Detected from the matrix itself: every internal face must be axis
-    aligned, join cells at its direction's stride, the faces of each
-    direction must be exactly the lattice's pairs (count and no repeats),
-    and the coefficients of each direction equal to 1e-12 relative (a
-    uniform diffusivity; a per-cell bandwidth gives the LDU loop).
-    Anything else: valid() is false and the caller keeps the LDU face loop.
+    aligned, join cells at its direction's stride, and the faces of each
+    direction must be exactly the lattice's pairs (count and no repeats).
+    Where the coefficients of each direction are equal to 1e-12 relative
+    (a uniform diffusivity on a mesh whose points are written to full
+    precision) the stencil keeps one per direction; otherwise it keeps
+    each face's, 3 values a cell (24 B a cell, read once a stage for all
+    the fields): a blockMesh box written with writePrecision 6 or 10, whose
+    cell widths differ from each other by 1e-9 to 1e-4, or a per-cell
+    bandwidth.  Anything else: valid() is false and the caller keeps the
+    LDU face loop.
 
 SourceFiles
     latticeStencil.C
@@ -65,8 +70,15 @@ class latticeStencil
         //- Cells per direction
         labelVector n_;
 
-        //- Face coefficient per direction
+        //- Face coefficient per direction (a uniform stencil)
         vector c_;
+
+        //- True if every face of a direction has its coefficient c_
+        bool uniform_;
+
+        //- Otherwise, per direction, the coefficient of the face between
+        //  cell a and a + stride at a (the rest zero)
+        FixedList<scalarField, 3> faceCoeffs_;
 
         //- True if no boundary face adds to the matrix (no coupled patch,
         //  every patch coefficient zero: a box with zero-flux walls)
@@ -94,6 +106,9 @@ public:
 
         //- Cells per direction
         const labelVector& n() const { return n_; }
+
+        //- True if each direction has one coefficient
+        bool uniform() const { return uniform_; }
 
         //- True if the boundary adds nothing: the stencil is the whole
         //  matrix, and fusedStage applies
