@@ -32,6 +32,8 @@ ITEMS = {
     "particle, polydisperse",
     "test_boundaries": "Item 9: particles on vertices, edges, faces, walls, cyclic and "
     "processor patches; translation invariance",
+    "test_chebyshev_meshes": "The chebyshev integrator and the default on the hard meshes: "
+    "positivity, the choice, the spectrum's bound against Lanczos",
     "test_decomposition": "Item 10: starved decompositions",
     "test_properties": "Item 12: property-based test",
     "test_malformed_input": "Bad input",

@@ -110,9 +110,12 @@ def test_spectral_bound_holds_the_spectrum(mesh, record) -> None:
     assert not bw["perCell"], "a uniform diffusivity is assumed here"
     bound = 2 * summary["smoothingChoice"]["tauLambdaMaxHalf"] / bw["tau"]
     ref = spectral_radius(case, bw["D"])
-    record(f"{mesh['name']}, chebyshev's spectrum bound",
-           boundOverLambdaMax=bound / ref["lambdaMax"],
-           gershgorinOverLambdaMax=min(ref["rows"], ref["symmetric"]) / ref["lambdaMax"],
-           expectation="lambdaMax <= bound <= Gershgorin's")  # fmt: skip
+    over, gershgorin = (
+        bound / ref["lambdaMax"],
+        min(ref["rows"], ref["symmetric"]) / ref["lambdaMax"],
+    )
+    record(f"{mesh['name']}, chebyshev's lambdaMax {over:.6g} x the largest eigenvalue "
+           f"(Gershgorin's {gershgorin:.4g} x)", boundOverLambdaMax=over,
+           gershgorinOverLambdaMax=gershgorin)  # fmt: skip
     assert ref["lambdaMax"] <= bound * (1 + 1e-9), (bound, ref)
     assert bound <= min(ref["rows"], ref["symmetric"]) * (1 + 1e-9), (bound, ref)
