@@ -10,6 +10,7 @@ smoothed field must not depend on the decomposition.
 
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
@@ -17,6 +18,7 @@ import numpy as np
 import pytest
 
 import diffagg
+from diffagg._foamio import read_poly_mesh
 
 from ._hard import (
     ALPHA,
@@ -109,6 +111,45 @@ def test_lattice_search_owns_like_the_octree(tmp_path, nprocs, method) -> None:
         fields[search] = diffagg.read_field(case, "0", ALPHA)
     assert np.array_equal(fields["auto"], fields["octree"])
     assert rel_diff(fields["auto"], box.pcm(x, np.pi / 6 * p["diameters"] ** 3)) <= 1e-14
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_lattice_search_on_a_mesh_written_to_six_digits(tmp_path, nprocs) -> None:
+    """A blockMesh box written with writePrecision 6: its cell widths differ in the last digits,
+    so the lattice is found from each axis's planes (summary: search lattice) instead of one
+    cell size. Particles on its vertices, edges and faces (the planes as written) and at random
+    get the same owner cells as with the octree, serial and split in x."""
+    case = tmp_path / "box"
+    lengths = (0.044, 0.0312, 0.01)
+    diffagg.box_mesh(case, n=(23, 14, 6), lengths=lengths)
+    control = case / "system" / "controlDict"
+    full = control.read_text()
+    six = re.sub(r"writePrecision\s+\d+;", "writePrecision 6;", full)
+    control.write_text(re.sub(r"writeFormat\s+\w+;", "writeFormat ascii;", six))
+    diffagg.run_application(case, "blockMesh")
+    control.write_text(full)
+    points = read_poly_mesh(case)[0]
+    planes = [np.unique(points[:, d]) for d in range(3)]
+    widths = np.diff(planes[0])
+    assert widths.max() - widths.min() > 1e-9 * widths.mean()
+    rng = np.random.default_rng(9)
+    x = rng.uniform(0, 1, (120, 3)) * lengths
+    for d in range(3):  # a third of them on a plane of each axis
+        pick = rng.integers(0, 120, 40)
+        x[pick, d] = rng.choice(planes[d], 40)
+    p = _cloud(x, 3)
+    p["diameters"] = np.full(len(x), 5e-4)
+    diffagg.write_cloud(case, **p)
+    if nprocs > 1:
+        diffagg.write_decompose_par_dict(case, nprocs, "simple", divisions=(2, 1, 1))
+    fields = {}
+    for search in ("auto", "octree"):
+        aggregate_dict(case, bandwidth=3, smoothing="none", outputs=["alpha"], cellSearch=search)
+        s = diffagg.run_aggregate(case, nprocs=nprocs)
+        assert s["particles"]["search"] == ("lattice" if search == "auto" else "octree")
+        assert s["particles"]["located"] == len(x)
+        fields[search] = diffagg.read_field(case, "0", ALPHA)
+    assert np.array_equal(fields["auto"], fields["octree"])
 
 
 def test_particles_on_processor_faces_edges_vertices(tmp_path, record) -> None:

@@ -185,8 +185,11 @@ void Foam::cellLocator::detectLattice()
     const cellList& cells = mesh_.cells();
     const scalarField& V = mesh_.cellVolumes();
 
-    // Point bounds of every cell; all must be one size and fill their box
-    pointField lo(nCells, point::max);
+    // Point bounds of every cell: each must be an axis-aligned box (six
+    // faces, its volume the box's)
+    pointField lo(nCells);
+    pointField hi(nCells);
+    bool uniform = true;
     forAll(cells, celli)
     {
         if (cells[celli].size() != 6) return;
@@ -205,23 +208,49 @@ void Foam::cellLocator::detectLattice()
             delta_ = span;
             if (cmptMin(delta_) <= 0) return;
         }
-        const scalar tol = 1e-9*mag(delta_);
-        if
-        (
-            mag(span - delta_) > tol
-         || mag(V[celli] - cmptProduct(delta_)) > 1e-9*cmptProduct(delta_)
-        )
+        if (mag(V[celli] - cmptProduct(span)) > 1e-9*cmptProduct(span))
         {
             return;
         }
+        uniform = uniform && mag(span - delta_) <= 1e-9*mag(delta_);
         lo[celli] = mn;
+        hi[celli] = mx;
     }
 
-    origin_ = min(lo);
-    point top(max(lo) + delta_);
-    for (direction d = 0; d < vector::nComponents; ++d)
+    if (uniform)
     {
-        nLattice_[d] = label(std::round((top[d] - origin_[d])/delta_[d]));
+        // One cell size: the cell of a point by arithmetic
+        origin_ = min(lo);
+        point top(max(lo) + delta_);
+        for (direction d = 0; d < vector::nComponents; ++d)
+        {
+            nLattice_[d] =
+                label(std::round((top[d] - origin_[d])/delta_[d]));
+        }
+    }
+    else
+    {
+        // Cell widths that differ (a mesh written to 6 or 10 digits, a
+        // graded block): the planes of each axis, the cells' corners
+        // exactly (neighbouring cells share their points)
+        for (direction d = 0; d < vector::nComponents; ++d)
+        {
+            scalarList& pl = planes_[d];
+            pl.setSize(2*nCells);
+            forAll(lo, celli)
+            {
+                pl[2*celli] = lo[celli][d];
+                pl[2*celli + 1] = hi[celli][d];
+            }
+            Foam::sort(pl);
+            label n = 0;
+            forAll(pl, i)
+            {
+                if (!n || pl[i] != pl[n - 1]) pl[n++] = pl[i];
+            }
+            pl.setSize(n);
+            nLattice_[d] = n - 1;
+        }
     }
     const scalar nAll = scalar(nLattice_.x())*nLattice_.y()*nLattice_.z();
     if (nAll > 8.0*nCells) return;   // too sparse a piece of a lattice
@@ -232,9 +261,28 @@ void Foam::cellLocator::detectLattice()
         labelVector ijk;
         for (direction d = 0; d < vector::nComponents; ++d)
         {
-            const scalar s = (lo[celli][d] - origin_[d])/delta_[d];
-            ijk[d] = label(std::round(s));
-            if (mag(s - ijk[d]) > 1e-6 || ijk[d] < 0 || ijk[d] >= nLattice_[d])
+            bool fits;
+            if (uniform)
+            {
+                const scalar s = (lo[celli][d] - origin_[d])/delta_[d];
+                ijk[d] = label(std::round(s));
+                fits = mag(s - ijk[d]) <= 1e-6;
+            }
+            else
+            {
+                // the cell spans exactly one gap between two planes
+                const scalarList& pl = planes_[d];
+                ijk[d] = label
+                (
+                    std::lower_bound(pl.cbegin(), pl.cend(), lo[celli][d])
+                  - pl.cbegin()
+                );
+                fits =
+                    ijk[d] < pl.size() - 1
+                 && pl[ijk[d]] == lo[celli][d]
+                 && pl[ijk[d] + 1] == hi[celli][d];
+            }
+            if (!fits || ijk[d] < 0 || ijk[d] >= nLattice_[d])
             {
                 latticeCell_.clear();
                 return;
@@ -248,6 +296,13 @@ void Foam::cellLocator::detectLattice()
             return;
         }
         slot = celli;
+    }
+    if (uniform)
+    {
+        for (direction d = 0; d < vector::nComponents; ++d)
+        {
+            planes_[d].clear();
+        }
     }
     lattice_ = true;
 }
@@ -269,12 +324,34 @@ Foam::label Foam::cellLocator::findCell(const point& p) const
         labelVector ijk;
         for (direction d = 0; d < vector::nComponents; ++d)
         {
-            const scalar s = (p[d] - origin_[d])/delta_[d];
-            if (s < -1e-9 || s > nLattice_[d] + 1e-9)
+            const scalarList& pl = planes_[d];
+            if (pl.empty())
+            {
+                const scalar s = (p[d] - origin_[d])/delta_[d];
+                if (s < -1e-9 || s > nLattice_[d] + 1e-9)
+                {
+                    return -1;
+                }
+                ijk[d] =
+                    min(max(label(std::floor(s)), label(0)), nLattice_[d] - 1);
+                continue;
+            }
+            // the gap [pl[i], pl[i + 1]) holding p, the outer planes within
+            // 1e-9 of the end cells' widths
+            const label n = nLattice_[d];
+            if
+            (
+                p[d] < pl[0] - 1e-9*(pl[1] - pl[0])
+             || p[d] > pl[n] + 1e-9*(pl[n] - pl[n - 1])
+            )
             {
                 return -1;
             }
-            ijk[d] = min(max(label(std::floor(s)), label(0)), nLattice_[d] - 1);
+            const label i = label
+            (
+                std::upper_bound(pl.cbegin(), pl.cend(), p[d]) - pl.cbegin()
+            ) - 1;
+            ijk[d] = min(max(i, label(0)), n - 1);
         }
         return
             latticeCell_

@@ -41,11 +41,13 @@ Description
     Rotational cyclics are not wrapped.
 
     Lattice meshes (blockMesh boxes, and their processor pieces): when every
-    cell is an axis-aligned box of one size (checked from the cell's point
-    bounds and its volume), a point's cell is the box [lo, lo + delta) that
-    holds it, found by arithmetic (the lattice's outer faces belong to its
-    end cells; a box where this rank has no cell: not here); no octree is
-    built.
+    cell is an axis-aligned box (checked from the cell's point bounds and
+    its volume) and the boxes tile a grid of axis planes, a point's cell is
+    the box [lo, hi) that holds it (the lattice's outer faces belong to its
+    end cells; a box where this rank has no cell: not here), found by
+    arithmetic where the cells are of one size, else by a binary search of
+    each axis's planes (a box written to 6 or 10 digits, whose widths
+    differ in the last digits; a graded block); no octree is built.
 
 SourceFiles
     cellLocator.C
@@ -94,6 +96,10 @@ class cellLocator
         vector delta_;
         labelVector nLattice_;
         labelList latticeCell_;
+
+        //- Of a lattice whose cells differ in size, each axis's planes
+        //  (nLattice + 1, ascending; empty for one cell size)
+        FixedList<scalarList, 3> planes_;
 
         //- Octree of the cells with cached bounding boxes and the face-plane
         //  inside test; points it does not place go to polyMesh's
