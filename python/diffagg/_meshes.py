@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Union
 
-from ._case import prepare_case, write_dictionary
+from ._case import prepare_case, write_control_dict, write_dictionary
 from ._exceptions import ConfigError, FoamError, PathLike
 from ._foamio import Entry, read_boundary, read_header, write_boundary
 from ._runner import run_application
@@ -68,6 +68,7 @@ def box_mesh(
     empty_axes: Sequence[str] = (),
     grading: Vec3 = (1.0, 1.0, 1.0),
     check: bool = False,
+    write_digits: int | None = None,
 ) -> Path:
     """Mesh a box with ``blockMesh``: one block, patches ``xMin``, ``xMax``, ``yMin`` ...
 
@@ -91,6 +92,10 @@ def box_mesh(
         ``simpleGrading`` expansion ratios.
     check
         Run :func:`check_mesh` afterwards.
+    write_digits
+        Write the mesh in ASCII to this many digits, as blockMesh does under a controlDict with
+        ``writePrecision`` N (OpenFOAM's usual 6): the cell widths then differ in the last
+        digits. The case's controlDict is restored afterwards. None: binary, full precision.
 
     Returns
     -------
@@ -143,7 +148,16 @@ def box_mesh(
         "boundary": "(\n" + "\n".join(patch_lines) + "\n)",
     }
     write_dictionary(case / "system" / "blockMeshDict", entries)
-    run_application(case, "blockMesh")
+    if write_digits is None:
+        run_application(case, "blockMesh")
+    else:
+        control = case / "system" / "controlDict"
+        kept = control.read_bytes()
+        write_control_dict(case, binary=False, write_precision=int(write_digits))
+        try:
+            run_application(case, "blockMesh")
+        finally:
+            control.write_bytes(kept)
     if check:
         check_mesh(case)
     return case

@@ -10,7 +10,6 @@ smoothed field must not depend on the decomposition.
 
 from __future__ import annotations
 
-import re
 import shutil
 from pathlib import Path
 
@@ -85,6 +84,19 @@ def test_particles_on_grid_entities_owned_by_the_documented_rule(tmp_path, recor
     assert dev <= 1e-14
 
 
+def _pcm_by_search(case: Path, n: int, nprocs: int) -> dict[str, np.ndarray]:
+    """PCM alpha with cellSearch auto (asserted to find the lattice) and octree, every one of
+    the n particles located."""
+    fields = {}
+    for search in ("auto", "octree"):
+        aggregate_dict(case, bandwidth=3, smoothing="none", outputs=["alpha"], cellSearch=search)
+        s = diffagg.run_aggregate(case, nprocs=nprocs)
+        assert s["particles"]["search"] == ("lattice" if search == "auto" else "octree")
+        assert s["particles"]["located"] == n
+        fields[search] = diffagg.read_field(case, "0", ALPHA)
+    return fields
+
+
 @pytest.mark.parametrize("nprocs, method", [(1, None), (2, "simple"), (2, "manual")])
 def test_lattice_search_owns_like_the_octree(tmp_path, nprocs, method) -> None:
     """On a box mesh the particles are located by lattice arithmetic (summary: search
@@ -102,13 +114,7 @@ def test_lattice_search_owns_like_the_octree(tmp_path, nprocs, method) -> None:
         cells = np.random.default_rng(6).integers(0, nprocs, box.n_cells)
         diffagg.write_decompose_par_dict(case, nprocs, method, divisions=(2, 1, 1),
                                          cell_decomposition=cells if method == "manual" else None)  # fmt: skip
-    fields = {}
-    for search in ("auto", "octree"):
-        aggregate_dict(case, bandwidth=3, smoothing="none", outputs=["alpha"], cellSearch=search)
-        s = diffagg.run_aggregate(case, nprocs=nprocs)
-        assert s["particles"]["search"] == ("lattice" if search == "auto" else "octree")
-        assert s["particles"]["located"] == len(x)
-        fields[search] = diffagg.read_field(case, "0", ALPHA)
+    fields = _pcm_by_search(case, len(x), nprocs)
     assert np.array_equal(fields["auto"], fields["octree"])
     assert rel_diff(fields["auto"], box.pcm(x, np.pi / 6 * p["diameters"] ** 3)) <= 1e-14
 
@@ -121,13 +127,7 @@ def test_lattice_search_on_a_mesh_written_to_six_digits(tmp_path, nprocs) -> Non
     get the same owner cells as with the octree, serial and split in x."""
     case = tmp_path / "box"
     lengths = (0.044, 0.0312, 0.01)
-    diffagg.box_mesh(case, n=(23, 14, 6), lengths=lengths)
-    control = case / "system" / "controlDict"
-    full = control.read_text()
-    six = re.sub(r"writePrecision\s+\d+;", "writePrecision 6;", full)
-    control.write_text(re.sub(r"writeFormat\s+\w+;", "writeFormat ascii;", six))
-    diffagg.run_application(case, "blockMesh")
-    control.write_text(full)
+    diffagg.box_mesh(case, n=(23, 14, 6), lengths=lengths, write_digits=6)
     points = read_poly_mesh(case)[0]
     planes = [np.unique(points[:, d]) for d in range(3)]
     widths = np.diff(planes[0])
@@ -142,13 +142,7 @@ def test_lattice_search_on_a_mesh_written_to_six_digits(tmp_path, nprocs) -> Non
     diffagg.write_cloud(case, **p)
     if nprocs > 1:
         diffagg.write_decompose_par_dict(case, nprocs, "simple", divisions=(2, 1, 1))
-    fields = {}
-    for search in ("auto", "octree"):
-        aggregate_dict(case, bandwidth=3, smoothing="none", outputs=["alpha"], cellSearch=search)
-        s = diffagg.run_aggregate(case, nprocs=nprocs)
-        assert s["particles"]["search"] == ("lattice" if search == "auto" else "octree")
-        assert s["particles"]["located"] == len(x)
-        fields[search] = diffagg.read_field(case, "0", ALPHA)
+    fields = _pcm_by_search(case, len(x), nprocs)
     assert np.array_equal(fields["auto"], fields["octree"])
 
 

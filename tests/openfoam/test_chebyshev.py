@@ -6,7 +6,6 @@ and on 2 ranks; the refusal on a corrected Laplacian."""
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 from typing import Any
 
@@ -245,13 +244,8 @@ def test_lattice_stencil_on_a_mesh_written_to_six_digits(tmp_path, nprocs: int) 
     in one pass; every field equals the LDU face loop's to round-off (serially bit for bit),
     and conservation holds to 1e-12."""
     case = tmp_path / "box"
-    diffagg.box_mesh(case, n=(38, 26, 8), lengths=(0.044, 0.0312, 0.01))  # halves: boxes
-    control = case / "system" / "controlDict"
-    full = control.read_text()
-    six = re.sub(r"writePrecision\s+\d+;", "writePrecision 6;", full)
-    control.write_text(re.sub(r"writeFormat\s+\w+;", "writeFormat ascii;", six))
-    diffagg.run_application(case, "blockMesh")
-    control.write_text(full)
+    # 38 cells in x: the two halves of a 2-way split are boxes
+    diffagg.box_mesh(case, n=(38, 26, 8), lengths=(0.044, 0.0312, 0.01), write_digits=6)
     widths = np.diff(np.unique(np.round(diffagg.cell_centres(case)[:, 0], 12)))
     assert widths.max() - widths.min() > 1e-9 * widths.mean()  # not equal in the last digits
     p = random_particles(300, 0.0, (0.044, 0.0312, 0.01), DP, seed=7)

@@ -297,13 +297,6 @@ void Foam::cellLocator::detectLattice()
         }
         slot = celli;
     }
-    if (uniform)
-    {
-        for (direction d = 0; d < vector::nComponents; ++d)
-        {
-            planes_[d].clear();
-        }
-    }
     lattice_ = true;
 }
 
